@@ -1,0 +1,38 @@
+# gim-morl: `make reproduce` runs the paper end to end, `make test` the test suite.
+# Each target installs what it needs into .venv first, so each works alone on a fresh machine.
+
+PYTHON ?= python3
+VENV ?= .venv
+BIN := $(VENV)/bin
+# CPU build of torch; pip takes it from this machine's disk.  Override e.g. TORCH_SPEC='torch==2.5.1'.
+TORCH_SPEC ?= torch==2.13.0
+BUDGET ?= default
+
+export OMP_NUM_THREADS ?= 1
+export MKL_NUM_THREADS ?= 1
+
+.PHONY: install test bench reproduce lint clean
+
+install: $(VENV)/.installed
+
+$(VENV)/.installed: pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --upgrade pip
+	$(BIN)/python -c "import torch" 2>/dev/null || $(BIN)/python -m pip install -q "$(TORCH_SPEC)"
+	$(BIN)/python -m pip install -q -e ".[test]"
+	touch $@
+
+test: install
+	$(BIN)/python -m pytest
+
+bench: install
+	$(BIN)/gim bench env budget=$(BUDGET)
+
+reproduce: install
+	$(BIN)/gim skills train budget=$(BUDGET)
+
+lint: install
+	$(BIN)/ruff check gim tests
+
+clean:
+	rm -rf $(VENV) runs

@@ -1,0 +1,5 @@
+defaults:
+  - arena_schema
+  - _self_
+
+name: arena

@@ -1,0 +1,154 @@
+"""The ``gim`` command line (Typer): composes the Hydra config, validates, dispatches.
+
+Every command takes Hydra-style ``key=value`` overrides.  Bad input of any
+kind ends with one line on stderr and exit code 2, before anything is written.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from gim.errors import UserError
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, help=__doc__.splitlines()[0])
+envs_app = typer.Typer(no_args_is_help=True, help="The PyBullet robot envs: list them, look at a layout.")
+skills_app = typer.Typer(no_args_is_help=True, help="Phase 1: the generic skills and their samplers.")
+morl_app = typer.Typer(no_args_is_help=True, help="Phase 2: policy coverage sets on the scenarios.")
+bench_app = typer.Typer(help="Speed benchmarks, printed as JSON.", invoke_without_command=True)
+app.add_typer(envs_app, name="envs")
+app.add_typer(skills_app, name="skills")
+app.add_typer(morl_app, name="morl")
+app.add_typer(bench_app, name="bench")
+
+Overrides = Annotated[list[str] | None, typer.Argument(help="Hydra overrides, key=value")]
+
+
+def _not_built(what: str) -> None:
+    raise UserError(f"'{what}' is not built yet in this version of gim-morl (see README: status)")
+
+
+# -- envs ----------------------------------------------------------------------
+@envs_app.command("list")
+def envs_list() -> None:
+    """Print every registered env id with its observation, action and reward spaces."""
+    import gymnasium as gym
+
+    from gim.envs import ENV_IDS
+
+    for name, (env_id, _) in ENV_IDS.items():
+        env = gym.make(env_id, disable_env_checker=True)
+        u = env.unwrapped
+        objectives = ", ".join(u.scenario.objectives) or "none"
+        typer.echo(f"{env_id}  (scenario={name})")
+        typer.echo(f"  observation: {u.observation_space}")
+        typer.echo(f"  action:      {u.action_space}")
+        typer.echo(f"  reward:      {u.reward_space}  objectives: [{objectives}]")
+        env.close()
+
+
+@envs_app.command("show")
+def envs_show(
+    overrides: Overrides = None,
+    out: Annotated[Path, typer.Option("--out", help="folder for layout.png and camera.png")] = Path(
+        "runs/envs"
+    ),
+) -> None:
+    """Write a top-down picture of a layout and the camera frame; print the sensors."""
+    from gim.config import compose
+    from gim.envs import make_env
+    from gim.envs.render import save_camera_png, save_layout_png
+    from gim.envs.sensors import SENSOR_ANGLES_DEG
+
+    cfg = compose(overrides)
+    env = make_env(cfg)
+    env.reset(seed=int(cfg.seed))
+    out.mkdir(parents=True, exist_ok=True)
+    layout, camera = out / "layout.png", out / "camera.png"
+    save_layout_png(env, layout)
+    save_camera_png(env, camera)
+    x, y, yaw = env.pose
+    typer.echo(f"{cfg.scenario.name} layout_seed={cfg.seed}: robot at ({x:.2f}, {y:.2f}) yaw {yaw:.2f} rad")
+    for o in env.objects:
+        extra = f" value {o.value:g}" if o.kind == "treasure" else ""
+        typer.echo(f"  {o.kind:9s} ({o.xy[0]:+.2f}, {o.xy[1]:+.2f}){extra}")
+    typer.echo("proximity sensors (angle deg: reading, 1 = nothing within range)")
+    readings = env.last_sensors
+    typer.echo(
+        "  " + "  ".join(f"{a:+.0f}:{r:.2f}" for a, r in zip(SENSOR_ANGLES_DEG, readings, strict=True))
+    )
+    typer.echo(f"wrote {layout} and {camera}")
+    env.close()
+
+
+# -- phases (filled in by later issues) -------------------------------------------
+@skills_app.command("train")
+def skills_train(overrides: Overrides = None) -> None:
+    """Train the ten generic skills with a sampler (GIME or random)."""
+    _not_built("gim skills train")
+
+
+@skills_app.command("show")
+def skills_show(path: Path) -> None:
+    """Print a skill library's manifest."""
+    _not_built("gim skills show")
+
+
+@morl_app.command("run")
+def morl_run(overrides: Overrides = None) -> None:
+    """Run one method on one scenario: training phase, then the paper's test phase."""
+    _not_built("gim morl run")
+
+
+@app.command("report")
+def report(
+    compare: Annotated[
+        str, typer.Option("--compare", help="methods to compare with GIM-MORL")
+    ] = "ols,tlo,im-morl",
+) -> None:
+    """Statistics, figures and the HTML/Markdown report."""
+    _not_built("gim report")
+
+
+# -- bench ---------------------------------------------------------------------
+@bench_app.callback()
+def bench_all(ctx: typer.Context) -> None:
+    """Run every benchmark when no sub-command is given."""
+    if ctx.invoked_subcommand is None:
+        bench_env(["budget=default"])
+
+
+@bench_app.command("env")
+def bench_env(overrides: Overrides = None) -> None:
+    """Env steps per second per scenario, raycast against TinyRenderer, as JSON."""
+    from gim.bench import bench_env as run
+
+    typer.echo(json.dumps({"env": run(list(overrides or []))}, indent=2))
+
+
+def main() -> None:
+    """Console entry point: a UserError becomes one line on stderr and exit code 2."""
+    try:
+        app(standalone_mode=False)
+    except UserError as exc:
+        typer.echo(f"gim: error: {exc}", err=True)
+        sys.exit(2)
+    except SystemExit:
+        raise
+    except Exception as exc:  # click's own usage errors
+        import click
+
+        if isinstance(exc, click.exceptions.ClickException):
+            typer.echo(f"gim: error: {exc.format_message()}", err=True)
+            sys.exit(2)
+        if isinstance(exc, click.exceptions.Abort):
+            sys.exit(130)
+        raise
+
+
+if __name__ == "__main__":
+    main()

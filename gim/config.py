@@ -1,0 +1,278 @@
+"""The structured config schema (dataclasses in Hydra's ConfigStore) and composition.
+
+Every choice DESIGN.md fixes is a field here with DESIGN.md's default; the YAML
+under ``conf/`` selects groups (scenario, budget) and may override values.
+Unknown keys and values of the wrong type are rejected by the schema, and
+:func:`compose` turns Hydra's and OmegaConf's errors into one line that names
+the problem and the valid choices (:class:`gim.errors.UserError`).
+"""
+
+from __future__ import annotations
+
+import difflib
+import os
+import re
+from dataclasses import dataclass, field
+from enum import Enum
+from pathlib import Path
+from typing import Any
+
+from omegaconf import MISSING, DictConfig, OmegaConf
+
+from gim.errors import UserError
+
+
+class CameraBackend(str, Enum):
+    raycast = "raycast"
+    tiny = "tiny"
+
+
+class ObsFormat(str, Enum):
+    compact = "compact"
+    image = "image"
+
+
+@dataclass
+class SimConfig:
+    control_period: float = 0.1  # s of simulated time per env step (paper-consistent)
+    substeps: int = 4  # physics steps per control period (1/40 s each)
+    episode_steps: int = 150  # the paper's time-bounded episode
+
+
+@dataclass
+class RobotConfig:
+    f_max: float = 10.0  # motor force limit of each wheel (N m)
+    wheel_speed_max: float = 10.0  # rad/s at full force (about 0.98 m/s)
+
+
+@dataclass
+class SensorConfig:
+    range: float = 1.0  # m
+    height: float = 0.15  # m above the floor
+
+
+@dataclass
+class CameraConfig:
+    backend: CameraBackend = CameraBackend.raycast
+    format: ObsFormat = ObsFormat.compact
+    size: int = 64
+    fov_deg: float = 60.0
+    height: float = 0.3  # m above the floor
+    max_depth: float = 8.5  # m, the arena's diagonal
+
+
+@dataclass
+class ArenaConfig:
+    size: float = 6.0  # m, walled square
+    object_height: float = 0.5  # every wall, obstacle and scenario object
+    object_half_size: float = 0.15  # scenario objects are 0.3 m pillars
+
+
+@dataclass
+class NonStationaryConfig:
+    every_episodes: int = 100
+    fraction: float = 0.25
+
+
+@dataclass
+class ScenarioConfig:
+    """Base of every scenario's parameters; ``name`` is the group option."""
+
+    name: str = MISSING
+
+
+@dataclass
+class ArenaScenarioConfig(ScenarioConfig):
+    name: str = "arena"
+
+
+@dataclass
+class SearchRescueConfig(ScenarioConfig):
+    name: str = "sar"
+    victims: int = 4
+    fires: int = 4
+    victim_reward: float = 3.0
+    fire_penalty: float = -5.0
+    death_probability: float = 0.002  # xi, per victim per step
+    detect_radius: float = 0.5  # a victim is detected when the robot is this close
+    fire_half_size: float = 0.3  # a fire zone is a square of this half side
+
+
+@dataclass
+class TreasureSearchConfig(ScenarioConfig):
+    name: str = "ts"
+    treasure_values: list[float] = field(
+        default_factory=lambda: [0.7, 8.2, 11.5, 14.0, 15.1, 16.1, 19.6, 20.3, 22.4, 23.7]
+    )
+    time_penalty: float = -1.0
+    reach_radius: float = 0.4
+
+
+@dataclass
+class ResourceGatheringConfig(ScenarioConfig):
+    name: str = "rg"
+    gold: int = 2
+    gems: int = 2
+    enemies: int = 2
+    attack_probability: float = 0.1
+    enemy_radius: float = 0.8  # the enemy's area
+    pickup_radius: float = 0.35
+    home_radius: float = 0.5
+
+
+@dataclass
+class EnvConfig:
+    """Everything an env needs besides the scenario; ``gim.envs`` uses it standalone."""
+
+    sim: SimConfig = field(default_factory=SimConfig)
+    robot: RobotConfig = field(default_factory=RobotConfig)
+    sensors: SensorConfig = field(default_factory=SensorConfig)
+    camera: CameraConfig = field(default_factory=CameraConfig)
+    arena: ArenaConfig = field(default_factory=ArenaConfig)
+    nonstationary: NonStationaryConfig = field(default_factory=NonStationaryConfig)
+
+
+@dataclass
+class BudgetConfig:
+    name: str = MISSING
+    bench_steps: int = 2000  # env steps per benchmark measurement
+
+
+@dataclass
+class GimConfig:
+    """The root of the composed config."""
+
+    scenario: ScenarioConfig = MISSING
+    budget: BudgetConfig = MISSING
+    env: EnvConfig = field(default_factory=EnvConfig)
+    seed: int = 0
+    stationary: bool = True
+    runs_dir: str = "runs"
+
+
+SCENARIO_SCHEMAS: dict[str, type[ScenarioConfig]] = {
+    "arena": ArenaScenarioConfig,
+    "sar": SearchRescueConfig,
+    "ts": TreasureSearchConfig,
+    "rg": ResourceGatheringConfig,
+}
+
+
+def register_configs() -> None:
+    """Put the schema into Hydra's ConfigStore (idempotent)."""
+    from hydra.core.config_store import ConfigStore
+
+    cs = ConfigStore.instance()
+    cs.store(name="gim_schema", node=GimConfig)
+    for name, schema in SCENARIO_SCHEMAS.items():
+        cs.store(group="scenario", name=f"{name}_schema", node=schema)
+    cs.store(group="budget", name="budget_schema", node=BudgetConfig)
+
+
+def config_dir() -> Path:
+    """The ``conf/`` folder: inside the installed package, else the repository's."""
+    env = os.environ.get("GIM_CONFIG_DIR")
+    if env:
+        return Path(env).resolve()
+    here = Path(__file__).resolve().parent
+    for candidate in (here / "conf", here.parent / "conf"):
+        if (candidate / "config.yaml").is_file():
+            return candidate
+    raise UserError("cannot find the config folder conf/; set GIM_CONFIG_DIR to it")
+
+
+def _group_options(group: str) -> list[str]:
+    folder = config_dir() / group
+    return sorted(p.stem for p in folder.glob("*.yaml"))
+
+
+def _known_keys(cfg: Any, prefix: str = "") -> list[str]:
+    keys: list[str] = []
+    if isinstance(cfg, DictConfig):
+        for k in cfg.keys():
+            full = f"{prefix}{k}"
+            keys.append(full)
+            keys.extend(_known_keys(cfg._get_node(k), f"{full}."))
+    return keys
+
+
+def _explain(exc: Exception, overrides: list[str]) -> str:
+    """One line for a Hydra/OmegaConf composition error."""
+    parts, e = [], exc
+    while e is not None:
+        parts.append(str(e))
+        e = e.__cause__ or e.__context__
+    msg = "\n".join(parts)
+    m = re.search(r"Could not find '([\w/]+)/([^']*)'", msg)
+    if m:
+        group, value = m.group(1), m.group(2)
+        opts = _group_options(group)
+        return f"unknown {group} '{value}'; valid choices: {', '.join(opts)}"
+    m = re.search(r"Could not override '([^']+)'", msg) or re.search(
+        r"Key '([^']+)' is not in struct", msg
+    )
+    if m:
+        key = m.group(1)
+        known = _known_keys(OmegaConf.structured(GimConfig)) + ["scenario", "budget"]
+        for schema in (*SCENARIO_SCHEMAS.values(), BudgetConfig):
+            group = "budget" if schema is BudgetConfig else "scenario"
+            known += _known_keys(OmegaConf.structured(schema), f"{group}.")
+        known = sorted(set(known))
+        close = difflib.get_close_matches(key, known, n=3)
+        hint = f"did you mean {', '.join(repr(c) for c in close)}?" if close else (
+            "top-level keys: " + ", ".join(sorted(k for k in known if "." not in k))
+        )
+        return f"unknown config key '{key}'; {hint}"
+    m = re.search(r"Value '([^']*)' (?:of type '\w+' )?could not be converted to (\w+)", msg) or (
+        re.search(r"Value '([^$'][^']*)' is not a valid (\w+)", msg)
+    )
+    if m is None:
+        m = re.search(r"Invalid value '([^']*)', expected one of \[([^\]]*)\]", msg)
+        if m:
+            key = re.search(r"full_key: ([\w.]+)", msg)
+            where = key.group(1) if key else "a key"
+            return f"bad value '{m.group(1)}' for {where}; valid choices: {m.group(2)}"
+    if m:
+        key = re.search(r"full_key: ([\w.]+)", msg)
+        where = key.group(1) if key else "a key"
+        return f"bad value '{m.group(1)}' for {where}: expected {m.group(2).lower()}"
+    if "Error parsing override" in msg or "mismatched input" in msg or "no viable alternative" in msg:
+        bad = next((o for o in overrides if "=" not in o), overrides[-1] if overrides else "")
+        return f"malformed override '{bad}'; write overrides as key=value (e.g. seed=3)"
+    first = msg.strip().splitlines()[0] if msg.strip() else type(exc).__name__
+    return f"bad config: {first}"
+
+
+def compose(overrides: list[str] | None = None, config_name: str = "config") -> DictConfig:
+    """Compose ``conf/<config_name>.yaml`` with ``key=value`` overrides, validated.
+
+    Raises :class:`UserError` with one line on any bad input.
+    """
+    from hydra import compose as hydra_compose
+    from hydra import initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+
+    overrides = list(overrides or [])
+    for o in overrides:
+        if "=" not in o:
+            raise UserError(f"malformed override '{o}'; write overrides as key=value (e.g. seed=3)")
+    register_configs()
+    GlobalHydra.instance().clear()
+    try:
+        with initialize_config_dir(config_dir=str(config_dir()), version_base="1.3"):
+            cfg = hydra_compose(config_name=config_name, overrides=overrides)
+        OmegaConf.resolve(cfg)
+        # touch every value so that interpolation and type errors surface here
+        OmegaConf.to_container(cfg, throw_on_missing=True)
+    except UserError:
+        raise
+    except Exception as exc:  # Hydra and OmegaConf raise many kinds; all are bad input here
+        raise UserError(_explain(exc, overrides)) from exc
+    finally:
+        GlobalHydra.instance().clear()
+    return cfg
+
+
+def to_object(node: Any) -> Any:
+    """A config node as its schema dataclass instance."""
+    return OmegaConf.to_object(node)

@@ -1,0 +1,45 @@
+import numpy as np
+import pytest
+
+from gim.envs.scenarios import ArenaEnv, ResourceGatheringEnv, SearchRescueEnv, TreasureSearchEnv
+
+FAR_CORNERS = [
+    (2.6, 2.6), (2.6, 2.0), (2.0, 2.6), (2.6, 1.4), (1.4, 2.6),
+    (2.0, 2.0), (2.6, 0.2), (0.0, 2.6), (-2.6, 2.6),
+]
+
+
+@pytest.fixture
+def make():
+    """Build envs and close them after the test."""
+    made = []
+
+    def _make(cls, **kw):
+        env = cls(**kw)
+        made.append(env)
+        return env
+
+    yield _make
+    for env in made:
+        env.close()
+
+
+def clear_objects(env, keep=()):
+    """Move every object but ``keep`` (indices) out of the test's way (top-right area)."""
+    k = 0
+    for i, o in enumerate(env.objects):
+        if i in keep:
+            continue
+        o.xy = np.array(FAR_CORNERS[k % len(FAR_CORNERS)], dtype=float)
+        k += 1
+
+
+def drive(env, action, steps):
+    """Apply one action for ``steps`` steps; return the list of step results."""
+    return [env.step(np.asarray(action, dtype=np.float32)) for _ in range(steps)]
+
+
+FORWARD = [1.0, 1.0, 1.0, 1.0]
+
+
+__all__ = ["ArenaEnv", "ResourceGatheringEnv", "SearchRescueEnv", "TreasureSearchEnv"]

@@ -1,0 +1,84 @@
+"""The ``gim`` command line: envs list/show, bad input, unbuilt commands."""
+
+import sys
+
+import pytest
+from PIL import Image
+
+from gim import cli
+from gim.config import compose
+from gim.errors import UserError
+
+
+def run(monkeypatch, capsys, *args):
+    monkeypatch.setattr(sys, "argv", ["gim", *args])
+    code = 0
+    try:
+        cli.main()
+    except SystemExit as exc:
+        code = exc.code or 0
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+@pytest.mark.parametrize(
+    "override, message",
+    [
+        ("scenario=foo", "gim: error: unknown scenario 'foo'; valid choices: arena, rg, sar, ts"),
+        ("seeed=3", "gim: error: unknown config key 'seeed'; did you mean 'seed'?"),
+        ("seed=abc", "gim: error: bad value 'abc' for seed: expected integer"),
+        (
+            "env.camera.backend=opengl",
+            "gim: error: bad value 'opengl' for env.camera.backend; valid choices: raycast, tiny",
+        ),
+        ("stationary=maybe", "gim: error: bad value 'maybe' for stationary: expected bool"),
+        ("seed", "gim: error: malformed override 'seed'; write overrides as key=value (e.g. seed=3)"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_code_2(monkeypatch, capsys, tmp_path, override, message):
+    out_dir = tmp_path / "show"
+    code, out, err = run(monkeypatch, capsys, "envs", "show", override, "--out", str(out_dir))
+    assert code == 2
+    assert err.strip() == message
+    assert out == ""
+    assert not out_dir.exists()  # nothing half-written
+
+
+def test_envs_list_prints_every_id_with_its_spaces(monkeypatch, capsys):
+    code, out, _ = run(monkeypatch, capsys, "envs", "list")
+    assert code == 0
+    ids = ("gim/Arena-v0", "gim/SearchRescue-v0", "gim/TreasureSearch-v0", "gim/ResourceGathering-v0")
+    for env_id in ids:
+        assert env_id in out
+    assert "objectives: [victim, fire]" in out and "objectives: [time, treasure]" in out
+    assert "objectives: [resources, enemy]" in out
+    assert out.count("Box(0.0, 1.0, (144,), float32)") == 4
+
+
+def test_envs_show_writes_two_pictures_and_prints_sensors(monkeypatch, capsys, tmp_path):
+    code, out, _ = run(monkeypatch, capsys, "envs", "show", "scenario=sar", "seed=3", "--out", str(tmp_path))
+    assert code == 0
+    assert Image.open(tmp_path / "layout.png").size[0] > 300
+    assert Image.open(tmp_path / "camera.png").size == (256, 256)
+    assert "sar layout_seed=3" in out
+    assert out.count("victim ") == 4 and out.count("fire ") == 4
+    lines = out.splitlines()
+    sensor_line = lines[next(i for i, s in enumerate(lines) if s.startswith("proximity")) + 1]
+    assert len(sensor_line.split()) == 16
+
+
+def test_unbuilt_commands_say_so_with_exit_code_2(monkeypatch, capsys):
+    code, _, err = run(monkeypatch, capsys, "morl", "run", "scenario=ts")
+    assert code == 2 and "not built yet" in err
+
+
+def test_compose_applies_overrides_into_the_schema():
+    cfg = compose(["scenario=rg", "seed=5", "stationary=false", "scenario.attack_probability=0.5"])
+    assert cfg.scenario.name == "rg" and cfg.seed == 5 and cfg.stationary is False
+    assert cfg.scenario.attack_probability == 0.5 and cfg.scenario.gold == 2
+    assert cfg.env.camera.backend.value == "raycast"
+
+
+def test_scenario_keys_are_checked_against_the_chosen_scenario():
+    with pytest.raises(UserError, match="unknown config key 'scenario.victims'"):
+        compose(["scenario=ts", "scenario.victims=3"])
