@@ -85,6 +85,7 @@ class Camera:
         height: float,
         max_depth: float,
         object_height: float,
+        bound: float | None = None,
     ) -> None:
         if backend not in BACKENDS:
             raise ValueError(f"unknown camera backend {backend!r}; valid: {', '.join(BACKENDS)}")
@@ -98,10 +99,12 @@ class Camera:
         self.height = float(height)
         self.max_depth = float(max_depth)
         self.object_height = float(object_height)
+        #: rays end where they leave the square |x|, |y| <= bound (the walls' outside):
+        #: in a walled arena every ray hits a wall before that, and short rays are cheap
+        self.bound = bound
         ang = column_angles(self.size, self.fov_deg)
+        self._ang = ang
         self._cos = np.cos(ang)
-        # ray length per column so that the perpendicular reach is max_depth
-        self._dirs = np.stack([np.cos(ang), np.sin(ang)], axis=1) * (self.max_depth / self._cos)[:, None]
         self._near = 0.02
         self._proj = pybullet.computeProjectionMatrixFOV(self.fov_deg, 1.0, self._near, self.max_depth)
 
@@ -131,13 +134,28 @@ class Camera:
         x, y, yaw = pose
         return to_world(np.array([[CAMERA_FORWARD, 0.0]]), x, y, yaw)[0]
 
+    def _ray_lengths(self, eye: np.ndarray, heading: np.ndarray) -> np.ndarray:
+        """Per column: the ray length reaching max_depth ahead, cut at the bound."""
+        length = self.max_depth / self._cos
+        if self.bound is not None:
+            with np.errstate(divide="ignore"):
+                for k in (0, 1):
+                    d = heading[:, k]
+                    t = (np.where(d >= 0, self.bound, -self.bound) - eye[k]) / np.abs(d) * np.sign(d)
+                    length = np.minimum(length, np.where(np.abs(d) > 1e-12, t, np.inf))
+        return length
+
     def _raycast(self, pose: tuple[float, float, float]) -> CameraFrame:
         eye = self._eye(pose)
-        ends = eye + to_world(self._dirs, 0.0, 0.0, pose[2])
-        z = np.full((self.size, 1), self.height)
-        start = np.hstack([np.broadcast_to(eye, (self.size, 2)), z])
-        frac, cls = self.sim.cast_rays(start, np.hstack([ends, z]), SOLID | ZONE)
-        depth = frac * self.max_depth  # perpendicular depth: ray length scales with 1/cos
+        th = pose[2] + self._ang
+        heading = np.stack([np.cos(th), np.sin(th)], axis=1)
+        length = self._ray_lengths(eye, heading)
+        rays = np.empty((2, self.size, 3))
+        rays[0, :, :2] = eye
+        rays[1, :, :2] = eye + heading * length[:, None]
+        rays[:, :, 2] = self.height
+        frac, cls = self.sim.cast_rays(rays[0], rays[1], SOLID | ZONE)
+        depth = np.where(cls != NO_CLASS, frac * length * self._cos, self.max_depth)
         return CameraFrame(depth=depth, cls=cls)
 
     def _tiny(self, pose: tuple[float, float, float]) -> CameraFrame:

@@ -17,7 +17,7 @@ import numpy as np
 from omegaconf import OmegaConf
 
 from gim.config import EnvConfig, ScenarioConfig
-from gim.envs.arena import arena_boxes, sample_free_positions
+from gim.envs.arena import WALL_THICKNESS, arena_boxes, sample_free_positions
 from gim.envs.camera import Camera, CameraFrame
 from gim.envs.nonstationary import layout_after_moves, moves_before
 from gim.envs.robot import Robot
@@ -102,6 +102,7 @@ class RobotEnv(gym.Env):
             cam.height,
             cam.max_depth,
             cfg.arena.object_height,
+            bound=cfg.arena.size / 2.0 + WALL_THICKNESS,
         )
 
         self.scenario = self.scenario_cls(scfg)
