@@ -3,9 +3,20 @@
 defaults:
   - gim_schema
   - scenario: ts
+  - sampler: gime
   - budget: smoke
   - _self_
 
 seed: 0            # run k uses seed k for the layout, for every method alike
 stationary: true   # false: every 100 episodes 25 % of the objects move
 runs_dir: runs
+experiment: gim-morl
+
+hydra:
+  run:
+    dir: ${runs_dir}/hydra/${now:%Y-%m-%d_%H-%M-%S}
+  sweep:
+    dir: ${runs_dir}/hydra/multirun/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${hydra.job.num}
+  job:
+    chdir: false

@@ -86,16 +86,61 @@ def envs_show(
 
 
 # -- phases (filled in by later issues) -------------------------------------------
+Multirun = Annotated[bool, typer.Option("-m", "--multirun", help="sweep with Hydra multirun")]
+
+
+def _train_job(cfg) -> dict:
+    from gim.skills.trainer import train_skills
+
+    return train_skills(cfg)
+
+
 @skills_app.command("train")
-def skills_train(overrides: Overrides = None) -> None:
-    """Train the ten generic skills with a sampler (GIME or random)."""
-    _not_built("gim skills train")
+def skills_train(overrides: Overrides = None, multirun: Multirun = False) -> None:
+    """Train the ten generic skills with a sampler: sampler=gime|random seed=N budget=..."""
+    from gim.launch import run_single, run_sweep
+
+    overrides = list(overrides or [])
+    if multirun:
+        run_sweep(_train_job, overrides, "skills-sweep")
+        return
+    summary = run_single(_train_job, overrides)
+    typer.echo(_format_skill_table(summary))
+
+
+def _format_skill_table(summary: dict) -> str:
+    lines = [f"{'skill':18s} {'success':>8s} {'explored':>9s}"]
+    for name, s in summary["success"].items():
+        lines.append(f"{name:18s} {s:8.2f} {summary['exploration'][name]:9.2f}")
+    return "\n".join(lines)
 
 
 @skills_app.command("show")
-def skills_show(path: Path) -> None:
-    """Print a skill library's manifest."""
-    _not_built("gim skills show")
+def skills_show(path: Path, overrides: Overrides = None) -> None:
+    """Print a skill library's manifest; with overrides, check it fits the env they describe."""
+    from gim.skills.library import SkillLibrary
+
+    lib = SkillLibrary.load(path)
+    if overrides:
+        from gim.config import compose
+        from gim.envs import make_env
+
+        env = make_env(compose(list(overrides)))
+        try:
+            lib.check_spaces(env.observation_space, env.action_space)
+        finally:
+            env.close()
+    m = lib.manifest
+    typer.echo(f"skill library {path} (gim-morl {m['package_version']}, {m['format']})")
+    typer.echo(f"  observation: {m['observation_space']}")
+    typer.echo(f"  action:      {m['action_space']}")
+    typer.echo(f"  network:     {m['network']}")
+    cfg = m.get("config", {})
+    typer.echo(
+        f"  trained:     sampler={cfg.get('sampler', {}).get('name')} seed={cfg.get('seed')} "
+        f"budget={cfg.get('budget', {}).get('name')}"
+    )
+    typer.echo(_format_skill_table(m["metrics"]))
 
 
 @morl_app.command("run")

@@ -134,8 +134,62 @@ class EnvConfig:
 
 @dataclass
 class BudgetConfig:
-    name: str = MISSING
+    name: str = "smoke"
     bench_steps: int = 2000  # env steps per benchmark measurement
+
+
+@dataclass
+class DDPGConfig:
+    """Stable-Baselines3 DDPG; the actor-critic of the original DDPG (400-300 hidden units)."""
+
+    net_arch: list[int] = field(default_factory=lambda: [400, 300])
+    learning_rate: float = 1e-3
+    buffer_size: int = 50_000
+    learning_starts: int = 300
+    batch_size: int = 64
+    tau: float = 0.005
+    gamma: float = 0.99
+    train_freq: int = 1
+    gradient_steps: int = 1
+    ou_sigma: float = 0.2  # Ornstein-Uhlenbeck exploration noise
+    ou_theta: float = 0.15
+
+
+@dataclass
+class SkillsConfig:
+    """Phase 1's learning cycle (paper: 100 cycles x 2500 episodes x 150 steps)."""
+
+    cycles: int = 100
+    episodes_per_cycle: int = 2500
+    eval_episodes: int = 3  # per skill, after every cycle
+    last_cycles: int = 10  # success ratio averaged over the last cycles
+    tau: float = 0.3  # m, bounce back's distance and the facing-obstacle start
+    ddpg: DDPGConfig = field(default_factory=DDPGConfig)
+
+
+@dataclass
+class SamplerConfig:
+    name: str = MISSING
+
+
+@dataclass
+class RandomSamplerConfig(SamplerConfig):
+    name: str = "random"
+
+
+@dataclass
+class GimeSamplerConfig(SamplerConfig):
+    """GIME: the paper's predictor table, plus the Q-learner's (project) settings."""
+
+    name: str = "gime"
+    lr: float = 0.085
+    dropout: float = 0.35
+    epochs: int = 5
+    bins: int = 10
+    q_alpha: float = 0.3
+    q_gamma: float = 0.5
+    epsilon: float = 0.1
+    q_init: float = 0.5
 
 
 @dataclass
@@ -143,11 +197,14 @@ class GimConfig:
     """The root of the composed config."""
 
     scenario: ScenarioConfig = MISSING
-    budget: BudgetConfig = MISSING
+    sampler: SamplerConfig = MISSING
+    budget: BudgetConfig = field(default_factory=BudgetConfig)
     env: EnvConfig = field(default_factory=EnvConfig)
+    skills: SkillsConfig = field(default_factory=SkillsConfig)
     seed: int = 0
     stationary: bool = True
     runs_dir: str = "runs"
+    experiment: str = "gim-morl"  # MLflow experiment name
 
 
 SCENARIO_SCHEMAS: dict[str, type[ScenarioConfig]] = {
@@ -166,7 +223,8 @@ def register_configs() -> None:
     cs.store(name="gim_schema", node=GimConfig)
     for name, schema in SCENARIO_SCHEMAS.items():
         cs.store(group="scenario", name=f"{name}_schema", node=schema)
-    cs.store(group="budget", name="budget_schema", node=BudgetConfig)
+    cs.store(group="sampler", name="gime_schema", node=GimeSamplerConfig)
+    cs.store(group="sampler", name="random_schema", node=RandomSamplerConfig)
 
 
 def config_dir() -> Path:
@@ -213,11 +271,15 @@ def _explain(exc: Exception, overrides: list[str]) -> str:
     )
     if m:
         key = m.group(1)
-        known = _known_keys(OmegaConf.structured(GimConfig)) + ["scenario", "budget"]
-        for schema in (*SCENARIO_SCHEMAS.values(), BudgetConfig):
-            group = "budget" if schema is BudgetConfig else "scenario"
-            known += _known_keys(OmegaConf.structured(schema), f"{group}.")
+        known = _known_keys(OmegaConf.structured(GimConfig)) + ["scenario", "sampler"]
+        for schema in SCENARIO_SCHEMAS.values():
+            known += _known_keys(OmegaConf.structured(schema), "scenario.")
+        for schema in (GimeSamplerConfig, RandomSamplerConfig):
+            known += _known_keys(OmegaConf.structured(schema), "sampler.")
         known = sorted(set(known))
+        if key in known:
+            group = key.split(".")[0]
+            return f"config key '{key}' does not exist for the chosen {group}"
         close = difflib.get_close_matches(key, known, n=3)
         hint = f"did you mean {', '.join(repr(c) for c in close)}?" if close else (
             "top-level keys: " + ", ".join(sorted(k for k in known if "." not in k))

@@ -80,5 +80,5 @@ def test_compose_applies_overrides_into_the_schema():
 
 
 def test_scenario_keys_are_checked_against_the_chosen_scenario():
-    with pytest.raises(UserError, match="unknown config key 'scenario.victims'"):
+    with pytest.raises(UserError, match="config key 'scenario.victims' does not exist for the chosen scenario"):
         compose(["scenario=ts", "scenario.victims=3"])

@@ -1,7 +1,12 @@
-# the paper's numbers
-defaults:
-  - budget_schema
-  - _self_
-
-name: paper
-bench_steps: 5000
+# @package _global_
+# the paper's numbers: 100 cycles x 2500 episodes x 150 steps per run
+budget:
+  name: paper
+  bench_steps: 5000
+skills:
+  cycles: 100
+  episodes_per_cycle: 2500
+  eval_episodes: 10
+  last_cycles: 10
+  ddpg:
+    buffer_size: 1000000

@@ -44,6 +44,7 @@ class CameraFrame:
 
     depth: np.ndarray  # (W,), max_depth where nothing is hit
     cls: np.ndarray  # (W,), NO_CLASS where nothing is hit
+    body: np.ndarray  # (W,), body id seen in each column, -1 where nothing
     image: np.ndarray | None = None  # (H, W) grey picture when the backend renders one
 
 
@@ -154,9 +155,9 @@ class Camera:
         rays[0, :, :2] = eye
         rays[1, :, :2] = eye + heading * length[:, None]
         rays[:, :, 2] = self.height
-        frac, cls = self.sim.cast_rays(rays[0], rays[1], SOLID | ZONE)
+        frac, cls, uid = self.sim.cast_rays(rays[0], rays[1], SOLID | ZONE)
         depth = np.where(cls != NO_CLASS, frac * length * self._cos, self.max_depth)
-        return CameraFrame(depth=depth, cls=cls)
+        return CameraFrame(depth=depth, cls=cls, body=np.where(cls != NO_CLASS, uid, -1))
 
     def _tiny(self, pose: tuple[float, float, float]) -> CameraFrame:
         eye = self._eye(pose)
@@ -180,4 +181,5 @@ class Camera:
         row = self.size // 2  # the row just below the horizon
         cls = cls_px[row]
         depth = np.where(cls != NO_CLASS, z[row], self.max_depth)
-        return CameraFrame(depth=depth, cls=cls, image=img)
+        body = np.where(cls != NO_CLASS, seg[row], -1)
+        return CameraFrame(depth=depth, cls=cls, body=body, image=img)

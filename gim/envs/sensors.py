@@ -76,6 +76,6 @@ class ProximitySensors:
     def read(self, pose: tuple[float, float, float]) -> np.ndarray:
         """Readings in [0, 1]: hit distance / range, 1 where nothing is in range."""
         start, end = self.rays(pose)
-        frac, _ = self.sim.cast_rays(start, end, SOLID)
+        frac, _, _ = self.sim.cast_rays(start, end, SOLID)
         dist = frac * (self.range + INSET) - INSET
         return np.clip(dist / self.range, 0.0, 1.0)

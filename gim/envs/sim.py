@@ -130,13 +130,13 @@ class Simulation:
 
     def cast_rays(
         self, origins: np.ndarray, ends: np.ndarray, mask: int
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Cast rays in one batch; return (hit fraction in [0, 1], hit class)."""
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Cast rays in one batch; return (hit fraction in [0, 1], hit class, hit body id)."""
         hits = self.client.rayTestBatch(origins.tolist(), ends.tolist(), collisionFilterMask=mask)
         uid = np.array([h[0] for h in hits], dtype=np.int64)
         frac = np.array([h[2] for h in hits], dtype=np.float64)
         frac = np.where(uid >= 0, frac, 1.0)
-        return frac, self.classes_of(uid)
+        return frac, self.classes_of(uid), uid
 
     def classes_of(self, uids: np.ndarray) -> np.ndarray:
         """Object class of each body id (NO_CLASS for the floor, robot and nothing)."""

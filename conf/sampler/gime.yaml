@@ -1,0 +1,5 @@
+defaults:
+  - gime_schema
+  - _self_
+
+name: gime

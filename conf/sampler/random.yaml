@@ -1,0 +1,5 @@
+defaults:
+  - random_schema
+  - _self_
+
+name: random

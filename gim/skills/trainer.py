@@ -1,0 +1,290 @@
+"""Phase 1's learning cycle: a sampler picks a skill, its DDPG practises, every skill is measured.
+
+Per cycle (paper, "Methodology"; DESIGN.md 5):
+
+1. the sampler (GIME or random) picks skill k;
+2. skill k's Stable-Baselines3 DDPG (OU noise) trains for ``episodes_per_cycle``
+   episodes in the static arena on skill k's reward, continuing its own training;
+3. every skill's success ratio is measured on ``eval_episodes`` episodes;
+4. the sampler learns from the measurement (GIME: predictor and Q-learner).
+
+After every cycle the run folder holds a checkpoint (only the practised
+skill's model and replay buffer change), so a killed run started again with
+the same command continues from its last finished cycle and ends with the
+same library and metrics as an uninterrupted one: every cycle re-seeds the
+global random streams and the env from (seed, cycle).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import torch
+from omegaconf import DictConfig, OmegaConf
+
+from gim.errors import UserError
+from gim.evaluation.metrics import exploration_ratio, success_ratio_last_cycles
+from gim.skills.env import SkillEnv
+from gim.skills.library import SkillLibrary
+from gim.skills.rewards import SKILL_NAMES, SKILLS, episode_succeeds
+from gim.skills.samplers import make_sampler
+
+STATE = "state.json"
+
+
+def stream_seed(*parts: int) -> int:
+    """A 32-bit seed derived from integers (run seed, cycle, purpose, ...)."""
+    return int(np.random.SeedSequence([int(p) for p in parts]).generate_state(1)[0])
+
+
+def config_hash(cfg: DictConfig) -> str:
+    """Hash of the parts of the config that decide a skills run's results."""
+    keys = {k: cfg[k] for k in ("seed", "sampler", "env", "skills")}
+    text = json.dumps(OmegaConf.to_container(OmegaConf.create(keys), resolve=True), sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def run_dir_for(cfg: DictConfig) -> Path:
+    return Path(cfg.runs_dir) / "skills" / cfg.sampler.name / f"seed{int(cfg.seed)}"
+
+
+def validate(cfg: DictConfig) -> None:
+    """Bad values a schema cannot see (UserError, one line)."""
+    s = cfg.skills
+    for key in ("cycles", "episodes_per_cycle", "eval_episodes", "last_cycles"):
+        if int(s[key]) < 1:
+            raise UserError(f"skills.{key} must be at least 1 (got {s[key]})")
+
+
+class SkillTrainer:
+    """One phase-1 run: ten DDPGs, one sampler, the learning cycle and its checkpoints."""
+
+    def __init__(self, cfg: DictConfig) -> None:
+        from stable_baselines3 import DDPG
+        from stable_baselines3.common.noise import OrnsteinUhlenbeckActionNoise
+
+        validate(cfg)
+        torch.set_num_threads(1)
+        self.cfg = cfg
+        self.seed = int(cfg.seed)
+        self.run_dir = run_dir_for(cfg)
+        self.ckpt = self.run_dir / "checkpoint"
+        env_cfg = OmegaConf.to_object(cfg.env)
+        tau = float(cfg.skills.tau)
+        d = cfg.skills.ddpg
+        self.envs = [SkillEnv(s, env_cfg, tau) for s in SKILLS]
+        self.eval_env = SkillEnv(SKILLS[0], env_cfg, tau)
+        self.episode_steps = int(cfg.env.sim.episode_steps)
+        self._ddpg = DDPG
+        self.models = []
+        for k, env in enumerate(self.envs):
+            noise = OrnsteinUhlenbeckActionNoise(
+                mean=np.zeros(4), sigma=float(d.ou_sigma) * np.ones(4), theta=float(d.ou_theta)
+            )
+            self.models.append(
+                DDPG(
+                    "MlpPolicy",
+                    env,
+                    learning_rate=float(d.learning_rate),
+                    buffer_size=int(d.buffer_size),
+                    learning_starts=int(d.learning_starts),
+                    batch_size=int(d.batch_size),
+                    tau=float(d.tau),
+                    gamma=float(d.gamma),
+                    train_freq=int(d.train_freq),
+                    gradient_steps=int(d.gradient_steps),
+                    action_noise=noise,
+                    policy_kwargs={"net_arch": list(d.net_arch)},
+                    seed=stream_seed(self.seed, k, 11),
+                    device="cpu",
+                )
+            )
+        sp = OmegaConf.to_container(cfg.sampler)
+        name = sp.pop("name")
+        self.sampler = make_sampler(name, len(SKILLS), stream_seed(self.seed, 12), **sp)
+        self.rows: list[dict] = []
+        self.files: dict[int, str] = {}
+        self.mlflow_run_id: str | None = None
+        self.next_cycle = 0
+
+    # -- checkpoints ----------------------------------------------------
+    def restore(self) -> bool:
+        """Load the last checkpoint if there is one; True when something was restored."""
+        path = self.ckpt / STATE
+        if not path.is_file():
+            return False
+        try:
+            state = json.loads(path.read_text())
+        except ValueError as exc:
+            raise UserError(f"unreadable checkpoint {path}: {exc}; delete {self.run_dir} to start over") from exc
+        if state.get("config_hash") != config_hash(self.cfg):
+            raise UserError(
+                f"{self.run_dir} holds a run with a different config; delete it or set another runs_dir"
+            )
+        for k_str, stem in state["files"].items():
+            k = int(k_str)
+            model = self._ddpg.load(str(self.ckpt / f"{stem}.zip"), env=self.envs[k], device="cpu")
+            model.load_replay_buffer(str(self.ckpt / f"{stem}.buffer.pkl"))
+            self.models[k] = model
+            self.files[k] = stem
+        self.sampler.load_state_dict(torch.load(self.ckpt / state["sampler"], weights_only=False))
+        self.rows = state["rows"]
+        self.mlflow_run_id = state.get("mlflow_run_id")
+        self.next_cycle = int(state["cycle_done"]) + 1
+        return True
+
+    def _checkpoint(self, cycle: int, skill: int) -> None:
+        self.ckpt.mkdir(parents=True, exist_ok=True)
+        stem = f"skill{skill}.c{cycle}"
+        model = self.models[skill]
+        model.save(str(self.ckpt / f"{stem}.zip"))
+        model.save_replay_buffer(str(self.ckpt / f"{stem}.buffer.pkl"))
+        self.files[skill] = stem
+        sampler_file = f"sampler.c{cycle}.pt"
+        torch.save(self.sampler.state_dict(), self.ckpt / sampler_file)
+        state = {
+            "cycle_done": cycle,
+            "files": {str(k): v for k, v in self.files.items()},
+            "sampler": sampler_file,
+            "rows": self.rows,
+            "mlflow_run_id": self.mlflow_run_id,
+            "config_hash": config_hash(self.cfg),
+        }
+        tmp = self.ckpt / (STATE + ".tmp")
+        tmp.write_text(json.dumps(state))
+        tmp.replace(self.ckpt / STATE)
+        keep = {f"{v}.zip" for v in self.files.values()} | {f"{v}.buffer.pkl" for v in self.files.values()}
+        keep |= {sampler_file, STATE}
+        for f in self.ckpt.iterdir():
+            if f.name not in keep:
+                f.unlink()
+
+    # -- the cycle ------------------------------------------------------
+    def practise(self, cycle: int, skill: int) -> None:
+        """Step 2: skill's DDPG trains for ``episodes_per_cycle`` episodes."""
+        from stable_baselines3.common.utils import set_random_seed
+
+        model = self.models[skill]
+        set_random_seed(stream_seed(self.seed, cycle, 1))
+        model.env.seed(stream_seed(self.seed, cycle, 2))
+        model._last_obs = None  # every cycle starts a fresh episode (resume-exact)
+        model.action_noise.reset()
+        steps = int(self.cfg.skills.episodes_per_cycle) * self.episode_steps
+        model.learn(total_timesteps=steps, reset_num_timesteps=False, progress_bar=False)
+
+    def evaluate(self, cycle: int) -> np.ndarray:
+        """Step 3: every skill's success ratio over ``eval_episodes`` deterministic episodes."""
+        n = int(self.cfg.skills.eval_episodes)
+        ratios = np.zeros(len(SKILLS))
+        env = self.eval_env
+        for j, skill in enumerate(SKILLS):
+            env.skill = skill
+            actor = self.models[j].actor
+            wins = 0
+            for e in range(n):
+                obs, _ = env.reset(seed=stream_seed(self.seed, cycle, 3, j, e))
+                rewards: list[float] = []
+                done = False
+                while not done:
+                    with torch.no_grad():
+                        act = actor(torch.as_tensor(obs).unsqueeze(0)).numpy()[0]
+                    obs, r, term, trunc, _ = env.step(act)
+                    rewards.append(r)
+                    done = term or trunc
+                wins += episode_succeeds(skill, rewards)
+            ratios[j] = wins / n
+        return ratios
+
+    def run(self, progress: bool = True) -> dict:
+        """All remaining cycles, then the library; returns the run's summary metrics."""
+        import mlflow
+        from tqdm.auto import tqdm
+
+        from gim.tracking import mlflow_run
+
+        cycles = int(self.cfg.skills.cycles)
+        name = f"skills-{self.cfg.sampler.name}-seed{self.seed}"
+        with mlflow_run(self.cfg, name, self.mlflow_run_id, tags={"phase": "skills"}) as run:
+            self.mlflow_run_id = run.info.run_id
+            bar = tqdm(
+                total=cycles, initial=self.next_cycle, desc=name, unit="cycle", disable=not progress,
+                file=sys.stderr,
+            )
+            for cycle in range(self.next_cycle, cycles):
+                skill = self.sampler.choose()
+                self.practise(cycle, skill)
+                success = self.evaluate(cycle)
+                info = self.sampler.update(skill, success)
+                row = {"cycle": cycle, "skill": skill, **info}
+                row.update({f"success/{n}": float(s) for n, s in zip(SKILL_NAMES, success, strict=True)})
+                self.rows.append(row)
+                mlflow.log_metrics({k: float(v) for k, v in row.items() if k != "cycle"}, step=cycle)
+                self._checkpoint(cycle, skill)
+                bar.set_postfix_str(f"{SKILL_NAMES[skill]} mean success {success.mean():.2f}")
+                bar.update(1)
+            bar.close()
+            summary = self.summary()
+            mlflow.log_metrics(
+                {f"final/{k}/{n}": v for k in ("success", "exploration") for n, v in summary[k].items()}
+            )
+            lib = self.save_library(summary)
+            self._write_tables(summary)
+            mlflow.log_artifacts(str(lib), artifact_path="skill_library")
+            mlflow.log_artifact(str(self.run_dir / "cycles.csv"))
+            mlflow.log_artifact(str(self.run_dir / "metrics.json"))
+        return summary
+
+    def summary(self) -> dict:
+        """Success ratio over the last cycles and exploration ratio, per skill."""
+        success = np.array([[r[f"success/{n}"] for n in SKILL_NAMES] for r in self.rows])
+        sampled = [r["skill"] for r in self.rows]
+        last = success_ratio_last_cycles(success, int(self.cfg.skills.last_cycles))
+        expl = exploration_ratio(sampled, len(SKILLS))
+        return {
+            "success": dict(zip(SKILL_NAMES, map(float, last), strict=True)),
+            "exploration": dict(zip(SKILL_NAMES, map(float, expl), strict=True)),
+        }
+
+    def save_library(self, summary: dict) -> Path:
+        actors = {s.name: m.actor.mu for s, m in zip(SKILLS, self.models, strict=True)}
+        env = self.envs[0]
+        return SkillLibrary.save(
+            self.run_dir / "library",
+            actors,
+            env.observation_space,
+            env.action_space,
+            list(self.cfg.skills.ddpg.net_arch),
+            OmegaConf.to_container(self.cfg, resolve=True),
+            summary,
+        )
+
+    def _write_tables(self, summary: dict) -> None:
+        import pandas as pd
+
+        pd.DataFrame(self.rows).to_csv(self.run_dir / "cycles.csv", index=False)
+        (self.run_dir / "metrics.json").write_text(json.dumps(summary, indent=2))
+
+    def close(self) -> None:
+        for env in [*self.envs, self.eval_env]:
+            env.close()
+
+
+def train_skills(cfg: DictConfig, progress: bool = True) -> dict:
+    """``gim skills train``: one run (resumed when its folder holds a checkpoint)."""
+    out = run_dir_for(cfg)
+    if (out / "library" / "manifest.json").is_file() and (out / "metrics.json").is_file():
+        state = json.loads((out / "checkpoint" / STATE).read_text()) if (out / "checkpoint" / STATE).is_file() else {}
+        if state.get("config_hash") == config_hash(cfg):
+            print(f"{out}: already finished; library at {out / 'library'}", file=sys.stderr)
+            return json.loads((out / "metrics.json").read_text())
+    trainer = SkillTrainer(cfg)
+    try:
+        if trainer.restore():
+            print(f"resuming {out} after cycle {trainer.next_cycle - 1}", file=sys.stderr)
+        return trainer.run(progress=progress)
+    finally:
+        trainer.close()

@@ -1,0 +1,80 @@
+"""MLflow records: a SQLite store under ``runs/`` by default, any URI via MLFLOW_TRACKING_URI."""
+
+from __future__ import annotations
+
+import logging
+import os
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+from omegaconf import DictConfig, OmegaConf
+
+
+def tracking_uri(runs_dir: str | Path) -> str:
+    """``MLFLOW_TRACKING_URI`` if set, else ``sqlite:///<runs_dir>/mlflow.db`` (absolute)."""
+    uri = os.environ.get("MLFLOW_TRACKING_URI")
+    if uri:
+        return uri
+    path = Path(runs_dir).resolve()
+    path.mkdir(parents=True, exist_ok=True)
+    return f"sqlite:///{path / 'mlflow.db'}"
+
+
+def _quiet() -> None:
+    for name in ("mlflow", "alembic", "sqlalchemy"):
+        logging.getLogger(name).setLevel(logging.WARNING)
+    os.environ.setdefault("MLFLOW_ENABLE_ARTIFACTS_PROGRESS_BAR", "false")
+
+
+def flat_params(cfg: DictConfig | Mapping[str, Any], prefix: str = "") -> dict[str, str]:
+    """A nested config as flat ``a.b.c -> value`` strings (MLflow params)."""
+    data = OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, DictConfig) else cfg
+    out: dict[str, str] = {}
+    for k, v in data.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, Mapping):
+            out.update(flat_params(v, f"{key}."))
+        else:
+            out[key] = str(v)[:500]
+    return out
+
+
+def ensure_experiment(name: str, runs_dir: str | Path) -> str:
+    """Create the experiment once (before parallel workers start); return its id."""
+    import mlflow
+
+    _quiet()
+    mlflow.set_tracking_uri(tracking_uri(runs_dir))
+    exp = mlflow.get_experiment_by_name(name)
+    if exp is not None:
+        return exp.experiment_id
+    try:
+        return mlflow.create_experiment(name, artifact_location=str(Path(runs_dir).resolve() / "mlartifacts"))
+    except Exception:  # another worker created it first
+        return mlflow.get_experiment_by_name(name).experiment_id
+
+
+@contextmanager
+def mlflow_run(
+    cfg: DictConfig,
+    run_name: str,
+    run_id: str | None = None,
+    tags: Mapping[str, str] | None = None,
+) -> Iterator[Any]:
+    """Start (or resume, given ``run_id``) an MLflow run with the resolved config as params."""
+    import mlflow
+
+    exp_id = ensure_experiment(cfg.experiment, cfg.runs_dir)
+    parent = os.environ.get("GIM_PARENT_RUN_ID")
+    all_tags = dict(tags or {})
+    if parent and run_id is None:
+        all_tags["mlflow.parentRunId"] = parent
+    with mlflow.start_run(run_id=run_id, experiment_id=exp_id, run_name=run_name, tags=all_tags) as run:
+        if run_id is None:
+            params = flat_params(cfg)
+            items = list(params.items())
+            for i in range(0, len(items), 100):
+                mlflow.log_params(dict(items[i : i + 100]))
+        yield run

@@ -1,0 +1,257 @@
+"""Phase 1: the skill rewards, the samplers, the library and the learning cycle."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+from safetensors.torch import load_file
+
+from gim.config import compose
+from gim.errors import UserError
+from gim.evaluation.metrics import exploration_ratio, success_ratio_last_cycles
+from gim.skills import rewards as R
+from gim.skills.env import SkillEnv, view_side
+from gim.skills.library import SkillLibrary, actor_network
+from gim.skills.samplers import GimeSampler, RandomSampler, predictor_network
+
+FAR = np.full(16, 1.0)
+
+
+def x(fl, fr, dl, dr, rpm=0.0, distances=FAR, **kw):
+    return R.SkillInput(fl, fr, dl, dr, rpm, np.asarray(distances), **kw)
+
+
+def test_equal_forces_both_forward():
+    s = x(0.7, 0.7, 1, 1, rpm=0.6)
+    assert R.move_forward(s) == 1.0 and R.turn_right(s) == 0.0 and R.turn_left(s) == 0.0
+    assert R.move_backward(s) == 0.0 and R.quick_forward(s) == 0.6
+
+
+def test_force_tolerance_is_a_tenth_of_f_max():
+    assert R.move_forward(x(0.5, 0.6, 1, 1)) == 1.0
+    assert R.move_forward(x(0.5, 0.61, 1, 1)) == 0.0
+    assert R.move_forward(x(0.5, 0.5, 1, -1)) == 0.0
+
+
+def test_turns_follow_the_table_as_written():
+    more_right = x(0.2, 0.9, 1, 1, rpm=0.4)
+    assert R.turn_right(more_right) == 1.0 and R.turn_left(more_right) == 0.0
+    assert R.quick_turn_right(more_right) == 0.4 and R.quick_turn_left(more_right) == 0.0
+    more_left = x(0.9, 0.2, 1, 1, rpm=0.3)
+    assert R.turn_left(more_left) == 1.0 and R.quick_turn_left(more_left) == 0.3
+    assert R.turn_right(x(0.2, 0.9, 1, -1)) == 0.0  # directions must both be forward
+
+
+def test_backward_skills():
+    s = x(0.4, 0.45, -1, -1, rpm=0.25)
+    assert R.move_backward(s) == 1.0 and R.quick_backward(s) == 0.25 and R.move_forward(s) == 0.0
+
+
+def test_rpm_skills_scale_with_rpm():
+    for rpm in (0.0, 0.3, 1.0):
+        assert R.quick_forward(x(1, 1, 1, 1, rpm=rpm)) == rpm
+        assert R.quick_backward(x(1, 1, -1, -1, rpm=rpm)) == rpm
+
+
+def test_bounce_back_is_minus_one_exactly_when_a_sensor_reads_under_tau():
+    d = np.full(16, 1.0)
+    assert R.bounce_back(x(0, 0, 1, 1, distances=d)) == 0.0
+    d[5] = 0.31
+    assert R.bounce_back(x(0, 0, 1, 1, distances=d)) == 0.0
+    d[5] = 0.29
+    assert R.bounce_back(x(0, 0, 1, 1, distances=d)) == -1.0
+
+
+def test_turn_around_rewards_the_other_half_or_behind():
+    assert R.turn_around(x(0, 0, 1, 1, start_side=-1, obstacle_side=+1)) == 1.0
+    assert R.turn_around(x(0, 0, 1, 1, start_side=-1, obstacle_side=-1)) == 0.0
+    assert R.turn_around(x(0, 0, 1, 1, start_side=-1, obstacle_side=0, heading_change_deg=149)) == 0.0
+    assert R.turn_around(x(0, 0, 1, 1, start_side=+1, obstacle_side=0, heading_change_deg=150)) == 1.0
+    assert view_side(np.array([3, 10, 31]), 64) == -1 and view_side(np.array([31, 32]), 64) == 0
+
+
+def test_success_rule_per_skill():
+    fwd = R.skill_by_name("move_forward")
+    assert R.episode_succeeds(fwd, [1.0] * 8 + [0.0] * 2)
+    assert not R.episode_succeeds(fwd, [1.0] * 7 + [0.0] * 3)
+    bb = R.skill_by_name("bounce_back")
+    assert R.episode_succeeds(bb, [-1.0] * 2 + [0.0] * 8) and not R.episode_succeeds(bb, [-1.0] * 3 + [0.0] * 7)
+    ta = R.skill_by_name("turn_around")
+    assert R.episode_succeeds(ta, [0.0] * 9 + [1.0]) and not R.episode_succeeds(ta, [0.0] * 10)
+    assert [s.name for s in R.SKILLS][:4] == ["move_forward", "move_backward", "turn_right", "turn_left"]
+    assert len(R.SKILLS) == 10
+
+
+def test_bounce_back_episodes_start_facing_an_obstacle():
+    env = SkillEnv("bounce_back")
+    for seed in range(5):
+        env.reset(seed=seed)
+        assert env.arena.last_sensors[[2, 3, 4, 5]].min() * env.arena.sensors.range < 0.3
+    env.close()
+
+
+def test_gime_predictor_has_the_paper_layers():
+    net = predictor_network(10, 0.35)
+    linears = [m for m in net if isinstance(m, torch.nn.Linear)]
+    assert [(m.in_features, m.out_features) for m in linears] == [(10, 32), (32, 16), (16, 8), (8, 1)]
+    kinds = [type(m).__name__ for m in net]
+    assert kinds == ["Linear", "ReLU", "Dropout", "Linear", "ReLU", "Dropout", "Linear", "Tanh", "Linear", "Sigmoid"]
+    assert all(m.p == 0.35 for m in net if isinstance(m, torch.nn.Dropout))
+    g = GimeSampler(10, seed=0)
+    assert g.optimizer.param_groups[0]["lr"] == 0.085
+
+
+def test_gime_samples_the_changing_skill_more_than_the_constant_one():
+    rng = np.random.default_rng(2024)
+    g = GimeSampler(2, seed=7)
+    counts = np.zeros(2, dtype=int)
+    for _ in range(100):
+        k = g.choose()
+        counts[k] += 1
+        g.update(k, np.array([rng.uniform(), 0.5]))  # skill 0 keeps changing, skill 1 is constant
+    assert counts[0] > 1.5 * counts[1]
+    r = RandomSampler(2, seed=7)
+    rc = np.bincount([r.choose() for _ in range(100)], minlength=2)
+    assert abs(rc[0] - rc[1]) < 30
+
+
+def test_skill_metrics_on_a_hand_computed_case():
+    success = np.array([[0.0, 1.0], [0.5, 1.0], [1.0, 0.0]])
+    np.testing.assert_allclose(success_ratio_last_cycles(success, last=2), [0.75, 0.5])
+    np.testing.assert_allclose(exploration_ratio([0, 1, 1, 1], 3), [0.25, 0.75, 0.0])
+
+
+def _library(tmp_path, obs=144):
+    import gymnasium as gym
+
+    torch.manual_seed(0)
+    actors = {n: actor_network(obs, 4, [32, 16]) for n in R.SKILL_NAMES}
+    space = gym.spaces.Box(0, 1, (obs,))
+    act = gym.spaces.Box(-1, 1, (4,))
+    SkillLibrary.save(tmp_path / "lib", actors, space, act, [32, 16], {"seed": 0}, {"success": {}, "exploration": {}})
+    return actors, tmp_path / "lib"
+
+
+def test_library_round_trips_with_identical_actions(tmp_path):
+    actors, folder = _library(tmp_path)
+    lib = SkillLibrary.load(folder)
+    obs = np.random.default_rng(0).uniform(0, 1, (5, 144)).astype(np.float32)
+    for name in R.SKILL_NAMES:
+        for o in obs:
+            expected = actors[name](torch.as_tensor(o)[None]).detach().numpy()[0]
+            np.testing.assert_array_equal(lib.act(name, o), expected)
+    manifest = json.loads((folder / "manifest.json").read_text())
+    assert manifest["skills"] == list(R.SKILL_NAMES) and manifest["observation_space"]["shape"] == [144]
+    assert set(load_file(str(folder / "skills.safetensors"))) >= {"move_forward.0.weight", "turn_around.4.bias"}
+
+
+def test_library_with_mismatched_spaces_is_refused(tmp_path):
+    _, folder = _library(tmp_path, obs=144)
+    lib = SkillLibrary.load(folder)
+    env = SkillEnv("move_forward", env_config={"camera": {"format": "image"}})
+    expected = r"spaces \(observation 144, action 4\) do not match the env \(observation 4112"
+    with pytest.raises(UserError, match=expected):
+        lib.check_spaces(env.observation_space, env.action_space)
+    env.close()
+
+
+def test_cli_refuses_a_corrupt_or_mismatched_library_with_exit_code_2(tmp_path):
+    _, folder = _library(tmp_path)
+    gim = [sys.executable, "-m", "gim.cli"]
+    cmd = [*gim, "skills", "show", str(folder), "env.camera.format=image"]
+    out = subprocess.run(cmd, capture_output=True, text=True)
+    assert out.returncode == 2
+    assert out.stderr.strip().splitlines() == [
+        "gim: error: skill library spaces (observation 144, action 4) do not match the env (observation 4112,"
+        " action 4); train a library with the same env.camera settings"
+    ]
+    weights = folder / "skills.safetensors"
+    weights.write_bytes(weights.read_bytes()[:-10] + b"0123456789")
+    out = subprocess.run([*gim, "skills", "show", str(folder)], capture_output=True, text=True)
+    assert out.returncode == 2
+    assert out.stderr.strip() == (
+        f"gim: error: corrupt skill library {folder}: skills.safetensors does not match its checksum"
+    )
+
+
+def _train(runs_dir: Path, *extra: str, kill_after_cycle: int | None = None):
+    cmd = [sys.executable, "-m", "gim.cli", "skills", "train", f"runs_dir={runs_dir}", "seed=3", "sampler=gime", *extra]
+    env = dict(os.environ, MLFLOW_TRACKING_URI=f"sqlite:///{runs_dir}/mlflow.db")
+    if kill_after_cycle is None:
+        return subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=300)
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+    state = runs_dir / "skills" / "gime" / "seed3" / "checkpoint" / "state.json"
+    deadline = time.time() + 240
+    while time.time() < deadline:
+        if state.is_file() and json.loads(state.read_text())["cycle_done"] >= kill_after_cycle:
+            break
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    return None
+
+
+def test_a_killed_run_resumes_to_the_same_library_and_metrics(tmp_path):
+    extra = ("skills.cycles=4",)
+    done = _train(tmp_path / "whole", *extra)
+    assert done.returncode == 0, done.stderr
+    _train(tmp_path / "killed", *extra, kill_after_cycle=1)
+    run = tmp_path / "killed" / "skills" / "gime" / "seed3"
+    assert not (run / "library").exists()  # it really was stopped mid-way
+    resumed = _train(tmp_path / "killed", *extra)
+    assert resumed.returncode == 0, resumed.stderr
+    assert "resuming" in resumed.stderr
+    a = load_file(str(tmp_path / "whole" / "skills" / "gime" / "seed3" / "library" / "skills.safetensors"))
+    b = load_file(str(run / "library" / "skills.safetensors"))
+    assert a.keys() == b.keys()
+    for k in a:
+        assert torch.equal(a[k], b[k]), k
+    whole = tmp_path / "whole" / "skills" / "gime" / "seed3"
+    assert (whole / "cycles.csv").read_text() == (run / "cycles.csv").read_text()
+    assert (whole / "metrics.json").read_text() == (run / "metrics.json").read_text()
+    again = _train(tmp_path / "killed", *extra)  # a finished run is not redone
+    assert again.returncode == 0 and "already finished" in again.stderr
+
+
+def test_bad_sampler_is_one_line_exit_2_and_writes_nothing(tmp_path):
+    out = subprocess.run(
+        [sys.executable, "-m", "gim.cli", "skills", "train", "sampler=curious", f"runs_dir={tmp_path}/r"],
+        capture_output=True, text=True,
+    )
+    assert out.returncode == 2
+    assert out.stderr.strip() == "gim: error: unknown sampler 'curious'; valid choices: gime, random"
+    assert not (tmp_path / "r").exists()
+
+
+def test_compose_budget_sets_the_skill_cycle():
+    cfg = compose(["budget=paper"])
+    assert (cfg.skills.cycles, cfg.skills.episodes_per_cycle) == (100, 2500)
+
+
+def test_a_joblib_sweep_records_two_child_runs_under_one_parent(tmp_path):
+    import mlflow
+
+    uri = f"sqlite:///{tmp_path}/mlflow.db"
+    out = subprocess.run(
+        [sys.executable, "-m", "gim.cli", "skills", "train", "-m", "seed=0,1", "sampler=random",
+         "skills.cycles=1", "hydra/launcher=joblib", f"runs_dir={tmp_path}"],
+        capture_output=True, text=True, env=dict(os.environ, MLFLOW_TRACKING_URI=uri), timeout=300,
+    )
+    assert out.returncode == 0, out.stderr
+    mlflow.set_tracking_uri(uri)
+    runs = mlflow.search_runs(experiment_names=["gim-morl"], output_format="list")
+    parents = [r for r in runs if "mlflow.parentRunId" not in r.data.tags]
+    children = [r for r in runs if "mlflow.parentRunId" in r.data.tags]
+    assert len(parents) == 1 and len(children) == 2
+    assert {c.data.tags["mlflow.parentRunId"] for c in children} == {parents[0].info.run_id}
+    assert sorted(c.data.params["seed"] for c in children) == ["0", "1"]
+    assert all(c.info.status == "FINISHED" for c in children)
+    for seed in (0, 1):
+        assert (tmp_path / "skills" / "random" / f"seed{seed}" / "library" / "manifest.json").is_file()
