@@ -4,6 +4,7 @@ defaults:
   - gim_schema
   - scenario: ts
   - sampler: gime
+  - method: gim_morl
   - budget: smoke
   - _self_
 

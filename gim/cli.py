@@ -143,10 +143,26 @@ def skills_show(path: Path, overrides: Overrides = None) -> None:
     typer.echo(_format_skill_table(m["metrics"]))
 
 
+def _morl_job(cfg) -> dict:
+    from gim.morl.protocol import run_protocol
+
+    return run_protocol(cfg)
+
+
 @morl_app.command("run")
-def morl_run(overrides: Overrides = None) -> None:
-    """Run one method on one scenario: training phase, then the paper's test phase."""
-    _not_built("gim morl run")
+def morl_run(overrides: Overrides = None, multirun: Multirun = False) -> None:
+    """One method on one scenario: scenario=sar|ts|rg stationary=true|false method=... seed=N budget=..."""
+    from gim.launch import run_single, run_sweep
+
+    overrides = list(overrides or [])
+    if multirun:
+        run_sweep(_morl_job, overrides, "morl-sweep")
+        return
+    s = run_single(_morl_job, overrides)
+    typer.echo(f"{s['method']} on {s['scenario']} ({s['group']}, seed {s['seed']}): "
+               f"sum of median rewards {s['sum_of_median_rewards']:.2f}")
+    for p, m in zip(s["test_preferences"], s["median_scalarised"], strict=True):
+        typer.echo(f"  P={p}  median scalarised return {m:.2f}")
 
 
 @app.command("report")

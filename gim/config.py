@@ -192,15 +192,76 @@ class GimeSamplerConfig(SamplerConfig):
     q_init: float = 0.5
 
 
+PAPER_TEST_PREFERENCES = [
+    [0.66, 0.34], [0.33, 0.67], [0.28, 0.72], [0.54, 0.46], [0.68, 0.32],
+    [0.44, 0.56], [0.88, 0.12], [0.65, 0.35], [0.48, 0.52], [0.71, 0.29],
+]  # the paper's table of uniformly sampled user preferences, in order
+
+
+@dataclass
+class ProtocolConfig:
+    """Phase 2's protocol (paper: 2500 training episodes, then 10 preferences x 250 test episodes)."""
+
+    train_episodes: int = 2500
+    test_episodes: int = 250  # per test preference
+    episodes_per_preference: int = 25  # a training block: the explorer's preference changes after it
+    test_preferences: list[list[float]] = field(default_factory=lambda: [list(p) for p in PAPER_TEST_PREFERENCES])
+
+
+@dataclass
+class ExplorerConfig:
+    """The IM preference explorer: GIME's predictor and Q-learner over preferences."""
+
+    step: float = 0.1  # candidate w1 in {0, 0.1, ..., 1}
+    lr: float = 0.085
+    dropout: float = 0.35
+    epochs: int = 5
+    bins: int = 10
+    q_alpha: float = 0.3
+    q_gamma: float = 0.5
+    epsilon: float = 0.1
+    q_init: float = 0.5
+
+
+@dataclass
+class MethodConfig:
+    name: str = MISSING
+
+
+@dataclass
+class RFPBMethodConfig(MethodConfig):
+    """IM-MORL and GIM-MORL: explorer + RFPB + (H)DDPG."""
+
+    kappa: float = 1.0  # robustness beta = mean - kappa * std
+    window: int = 20  # W, the returns window of beta
+    explorer: ExplorerConfig = field(default_factory=ExplorerConfig)
+    # the replay buffer starts empty at every preference block (Algorithm 2), so it need not be large
+    ddpg: DDPGConfig = field(default_factory=lambda: DDPGConfig(learning_starts=100, buffer_size=20_000))
+
+
+@dataclass
+class IMMORLConfig(RFPBMethodConfig):
+    name: str = "im_morl"
+
+
+@dataclass
+class GIMMORLConfig(RFPBMethodConfig):
+    name: str = "gim_morl"
+    skill_steps: int = 5  # control steps per chosen skill
+
+
 @dataclass
 class GimConfig:
     """The root of the composed config."""
 
     scenario: ScenarioConfig = MISSING
     sampler: SamplerConfig = MISSING
+    method: MethodConfig = MISSING
+    protocol: ProtocolConfig = field(default_factory=ProtocolConfig)
     budget: BudgetConfig = field(default_factory=BudgetConfig)
     env: EnvConfig = field(default_factory=EnvConfig)
-    skills: SkillsConfig = field(default_factory=SkillsConfig)
+    skill_learning: SkillsConfig = field(default_factory=SkillsConfig)
+    skills: str | None = None  # path of a skill library (phase 2); default: the newest one
     seed: int = 0
     stationary: bool = True
     runs_dir: str = "runs"
@@ -215,6 +276,12 @@ SCENARIO_SCHEMAS: dict[str, type[ScenarioConfig]] = {
 }
 
 
+METHOD_SCHEMAS: dict[str, type[MethodConfig]] = {
+    "gim_morl": GIMMORLConfig,
+    "im_morl": IMMORLConfig,
+}
+
+
 def register_configs() -> None:
     """Put the schema into Hydra's ConfigStore (idempotent)."""
     from hydra.core.config_store import ConfigStore
@@ -223,6 +290,8 @@ def register_configs() -> None:
     cs.store(name="gim_schema", node=GimConfig)
     for name, schema in SCENARIO_SCHEMAS.items():
         cs.store(group="scenario", name=f"{name}_schema", node=schema)
+    for name, schema in METHOD_SCHEMAS.items():
+        cs.store(group="method", name=f"{name}_schema", node=schema)
     cs.store(group="sampler", name="gime_schema", node=GimeSamplerConfig)
     cs.store(group="sampler", name="random_schema", node=RandomSamplerConfig)
 
@@ -271,11 +340,13 @@ def _explain(exc: Exception, overrides: list[str]) -> str:
     )
     if m:
         key = m.group(1)
-        known = _known_keys(OmegaConf.structured(GimConfig)) + ["scenario", "sampler"]
+        known = _known_keys(OmegaConf.structured(GimConfig)) + ["scenario", "sampler", "method"]
         for schema in SCENARIO_SCHEMAS.values():
             known += _known_keys(OmegaConf.structured(schema), "scenario.")
         for schema in (GimeSamplerConfig, RandomSamplerConfig):
             known += _known_keys(OmegaConf.structured(schema), "sampler.")
+        for schema in METHOD_SCHEMAS.values():
+            known += _known_keys(OmegaConf.structured(schema), "method.")
         known = sorted(set(known))
         if key in known:
             group = key.split(".")[0]

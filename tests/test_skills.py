@@ -199,7 +199,7 @@ def _train(runs_dir: Path, *extra: str, kill_after_cycle: int | None = None):
 
 
 def test_a_killed_run_resumes_to_the_same_library_and_metrics(tmp_path):
-    extra = ("skills.cycles=4",)
+    extra = ("skill_learning.cycles=4",)
     done = _train(tmp_path / "whole", *extra)
     assert done.returncode == 0, done.stderr
     _train(tmp_path / "killed", *extra, kill_after_cycle=1)
@@ -232,7 +232,7 @@ def test_bad_sampler_is_one_line_exit_2_and_writes_nothing(tmp_path):
 
 def test_compose_budget_sets_the_skill_cycle():
     cfg = compose(["budget=paper"])
-    assert (cfg.skills.cycles, cfg.skills.episodes_per_cycle) == (100, 2500)
+    assert (cfg.skill_learning.cycles, cfg.skill_learning.episodes_per_cycle) == (100, 2500)
 
 
 def test_a_joblib_sweep_records_two_child_runs_under_one_parent(tmp_path):
@@ -241,7 +241,7 @@ def test_a_joblib_sweep_records_two_child_runs_under_one_parent(tmp_path):
     uri = f"sqlite:///{tmp_path}/mlflow.db"
     out = subprocess.run(
         [sys.executable, "-m", "gim.cli", "skills", "train", "-m", "seed=0,1", "sampler=random",
-         "skills.cycles=1", "hydra/launcher=joblib", f"runs_dir={tmp_path}"],
+         "skill_learning.cycles=1", "hydra/launcher=joblib", f"runs_dir={tmp_path}"],
         capture_output=True, text=True, env=dict(os.environ, MLFLOW_TRACKING_URI=uri), timeout=300,
     )
     assert out.returncode == 0, out.stderr

@@ -3,10 +3,17 @@
 budget:
   name: default
   bench_steps: 2000
-skills:
+skill_learning:
   cycles: 20
   episodes_per_cycle: 10
   eval_episodes: 3
   last_cycles: 10
   ddpg:
     buffer_size: 30000
+protocol:
+  train_episodes: 60
+  test_episodes: 5
+  episodes_per_preference: 5
+env:
+  nonstationary:
+    every_episodes: 10   # scaled with the episodes: 11 moves in 110 episodes (paper: 50 in 5000)

@@ -3,7 +3,7 @@
 budget:
   name: paper
   bench_steps: 5000
-skills:
+skill_learning:
   cycles: 100
   episodes_per_cycle: 2500
   eval_episodes: 10

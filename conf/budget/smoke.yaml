@@ -3,7 +3,7 @@
 budget:
   name: smoke
   bench_steps: 300
-skills:
+skill_learning:
   cycles: 3
   episodes_per_cycle: 1
   eval_episodes: 1
@@ -11,3 +11,10 @@ skills:
   ddpg:
     buffer_size: 2000
     learning_starts: 100
+protocol:
+  train_episodes: 4
+  test_episodes: 1
+  episodes_per_preference: 2
+env:
+  nonstationary:
+    every_episodes: 3

@@ -22,3 +22,13 @@ def exploration_ratio(sampled: list[int] | np.ndarray, n_skills: int) -> np.ndar
     if sampled.size == 0:
         return np.zeros(n_skills)
     return np.bincount(sampled, minlength=n_skills)[:n_skills] / sampled.size
+
+
+def sum_of_median_rewards(medians: list[float] | np.ndarray) -> float:
+    """Per run: the median scalarised test return of each preference, summed over the preferences."""
+    return float(np.sum(np.asarray(medians, dtype=np.float64)))
+
+
+def median_per_preference(scalarised: list[list[float]]) -> np.ndarray:
+    """The median of each preference's scalarised test-episode returns."""
+    return np.array([float(np.median(r)) for r in scalarised])

@@ -54,10 +54,10 @@ class RandomSampler(Sampler):
         return int(self.rng.integers(self.n_skills))
 
 
-def predictor_network(n_skills: int = 10, dropout: float = 0.35) -> nn.Sequential:
+def predictor_network(n_inputs: int = 10, dropout: float = 0.35) -> nn.Sequential:
     """The paper's predictive model: Linear(10), ReLU(32), ReLU(16), tanh(8), Linear(1), sigmoid."""
     return nn.Sequential(
-        nn.Linear(n_skills, 32),
+        nn.Linear(n_inputs, 32),
         nn.ReLU(),
         nn.Dropout(dropout),
         nn.Linear(32, 16),
@@ -85,17 +85,20 @@ class GimeParams:
 class GimeSampler(Sampler):
     """Generic intrinsically motivated exploration (GIME)."""
 
-    def __init__(self, n_skills: int, seed: int, params: GimeParams | None = None) -> None:
+    def __init__(
+        self, n_skills: int, seed: int, params: GimeParams | None = None, codes: np.ndarray | None = None
+    ) -> None:
         super().__init__(n_skills, seed)
         self.p = params or GimeParams()
+        # the predictor's input per arm: a one-hot skill code (or, for the preference explorer, the preference)
+        self.codes = torch.eye(n_skills) if codes is None else torch.as_tensor(codes, dtype=torch.float32)
         with torch.random.fork_rng():
             torch.manual_seed(int(seed))
-            self.predictor = predictor_network(n_skills, self.p.dropout)
+            self.predictor = predictor_network(self.codes.shape[1], self.p.dropout)
         self.optimizer = torch.optim.Adam(self.predictor.parameters(), lr=self.p.lr)
         self.q = np.full((self.p.bins, n_skills), self.p.q_init)  # optimistic: try every skill
         self.last_error = np.full(n_skills, np.nan)  # no progress is measured on a first visit
         self.rho = 0.0  # predictor accuracy, 1 - mean absolute error
-        self.codes = torch.eye(n_skills)
 
     def state(self) -> int:
         """The Q-learner's state: rho_t in ``bins`` equal bins of [0, 1]."""
@@ -115,18 +118,21 @@ class GimeSampler(Sampler):
             return self.predictor(self.codes).squeeze(1).numpy().astype(np.float64)
 
     def _fit(self, success: np.ndarray) -> None:
-        target = torch.as_tensor(np.clip(success, 0.0, 1.0), dtype=torch.float32).unsqueeze(1)
+        known = ~np.isnan(success)
+        target = torch.as_tensor(np.clip(success[known], 0.0, 1.0), dtype=torch.float32).unsqueeze(1)
+        codes = self.codes[torch.as_tensor(known)]
         self.predictor.train()
         loss_fn = nn.BCELoss()
         with torch.random.fork_rng():
             torch.manual_seed(int(self.rng.integers(2**31)))
             for _ in range(self.p.epochs):
                 self.optimizer.zero_grad()
-                loss = loss_fn(self.predictor(self.codes), target)
+                loss = loss_fn(self.predictor(codes), target)
                 loss.backward()
                 self.optimizer.step()
 
     def update(self, skill: int, success: np.ndarray) -> dict[str, float]:
+        """``success``: every arm's latest measurement (NaN where none yet; those are not fitted)."""
         s = self.state()
         error = abs(self.predict()[skill] - success[skill])
         last = self.last_error[skill]
@@ -134,7 +140,8 @@ class GimeSampler(Sampler):
         self.last_error[skill] = error
         self._fit(success)
         pred = self.predict()
-        self.rho = float(1.0 - np.mean(np.abs(pred - success)))
+        known = ~np.isnan(success)
+        self.rho = float(1.0 - np.mean(np.abs(pred[known] - success[known])))
         s_next = self.state()
         td = progress + self.p.q_gamma * self.q[s_next].max() - self.q[s, skill]
         self.q[s, skill] += self.p.q_alpha * td

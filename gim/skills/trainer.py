@@ -43,7 +43,7 @@ def stream_seed(*parts: int) -> int:
 
 def config_hash(cfg: DictConfig) -> str:
     """Hash of the parts of the config that decide a skills run's results."""
-    keys = {k: cfg[k] for k in ("seed", "sampler", "env", "skills")}
+    keys = {k: cfg[k] for k in ("seed", "sampler", "env", "skill_learning")}
     text = json.dumps(OmegaConf.to_container(OmegaConf.create(keys), resolve=True), sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -54,10 +54,10 @@ def run_dir_for(cfg: DictConfig) -> Path:
 
 def validate(cfg: DictConfig) -> None:
     """Bad values a schema cannot see (UserError, one line)."""
-    s = cfg.skills
+    s = cfg.skill_learning
     for key in ("cycles", "episodes_per_cycle", "eval_episodes", "last_cycles"):
         if int(s[key]) < 1:
-            raise UserError(f"skills.{key} must be at least 1 (got {s[key]})")
+            raise UserError(f"skill_learning.{key} must be at least 1 (got {s[key]})")
 
 
 class SkillTrainer:
@@ -74,8 +74,8 @@ class SkillTrainer:
         self.run_dir = run_dir_for(cfg)
         self.ckpt = self.run_dir / "checkpoint"
         env_cfg = OmegaConf.to_object(cfg.env)
-        tau = float(cfg.skills.tau)
-        d = cfg.skills.ddpg
+        tau = float(cfg.skill_learning.tau)
+        d = cfg.skill_learning.ddpg
         self.envs = [SkillEnv(s, env_cfg, tau) for s in SKILLS]
         self.eval_env = SkillEnv(SKILLS[0], env_cfg, tau)
         self.episode_steps = int(cfg.env.sim.episode_steps)
@@ -173,12 +173,12 @@ class SkillTrainer:
         model.env.seed(stream_seed(self.seed, cycle, 2))
         model._last_obs = None  # every cycle starts a fresh episode (resume-exact)
         model.action_noise.reset()
-        steps = int(self.cfg.skills.episodes_per_cycle) * self.episode_steps
+        steps = int(self.cfg.skill_learning.episodes_per_cycle) * self.episode_steps
         model.learn(total_timesteps=steps, reset_num_timesteps=False, progress_bar=False)
 
     def evaluate(self, cycle: int) -> np.ndarray:
         """Step 3: every skill's success ratio over ``eval_episodes`` deterministic episodes."""
-        n = int(self.cfg.skills.eval_episodes)
+        n = int(self.cfg.skill_learning.eval_episodes)
         ratios = np.zeros(len(SKILLS))
         env = self.eval_env
         for j, skill in enumerate(SKILLS):
@@ -206,7 +206,7 @@ class SkillTrainer:
 
         from gim.tracking import mlflow_run
 
-        cycles = int(self.cfg.skills.cycles)
+        cycles = int(self.cfg.skill_learning.cycles)
         name = f"skills-{self.cfg.sampler.name}-seed{self.seed}"
         with mlflow_run(self.cfg, name, self.mlflow_run_id, tags={"phase": "skills"}) as run:
             self.mlflow_run_id = run.info.run_id
@@ -242,7 +242,7 @@ class SkillTrainer:
         """Success ratio over the last cycles and exploration ratio, per skill."""
         success = np.array([[r[f"success/{n}"] for n in SKILL_NAMES] for r in self.rows])
         sampled = [r["skill"] for r in self.rows]
-        last = success_ratio_last_cycles(success, int(self.cfg.skills.last_cycles))
+        last = success_ratio_last_cycles(success, int(self.cfg.skill_learning.last_cycles))
         expl = exploration_ratio(sampled, len(SKILLS))
         return {
             "success": dict(zip(SKILL_NAMES, map(float, last), strict=True)),
@@ -257,7 +257,7 @@ class SkillTrainer:
             actors,
             env.observation_space,
             env.action_space,
-            list(self.cfg.skills.ddpg.net_arch),
+            list(self.cfg.skill_learning.ddpg.net_arch),
             OmegaConf.to_container(self.cfg, resolve=True),
             summary,
         )

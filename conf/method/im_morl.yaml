@@ -1,0 +1,5 @@
+defaults:
+  - im_morl_schema
+  - _self_
+
+name: im_morl

@@ -1,0 +1,1 @@
+"""Phase 2: policy coverage sets on the multi-objective scenarios."""

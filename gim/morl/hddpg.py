@@ -1,0 +1,100 @@
+"""Hierarchical DDPG (paper Algorithm 2): a DDPG whose actions are skills.
+
+The actor outputs one continuous value in [-1, 1], decoded to a skill index
+(``n`` equal intervals).  The chosen skill's frozen actor from the skill
+library drives the robot for ``skill_steps`` control steps; the transition's
+reward is the scalarised reward ``P . r`` summed over those steps with the
+per-step discount, and the critic bootstraps with ``gamma ** skill_steps``
+(the semi-MDP discount).  Everything else -- critic and actor updates, target
+networks, Ornstein-Uhlenbeck exploration on the skill value, callbacks,
+``progress_bar=True``, save and load -- is SB3's DDPG unchanged.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from stable_baselines3 import DDPG
+
+from gim.envs.wrappers import scalarise
+from gim.skills.library import SkillLibrary
+
+
+def decode_skill(value: float, n_skills: int) -> int:
+    """Map an actor output in [-1, 1] to a skill index: ``n`` equal intervals, ends included."""
+    v = float(np.clip(value, -1.0, 1.0))
+    return min(n_skills - 1, int(np.floor((v + 1.0) / 2.0 * n_skills)))
+
+
+class SkillExecution(gym.Wrapper):
+    """The skill-level (semi-MDP) view of an env: one action = one skill for ``skill_steps`` steps."""
+
+    def __init__(
+        self, env: gym.Env, library: SkillLibrary, preference: np.ndarray, skill_steps: int, gamma: float
+    ) -> None:
+        super().__init__(env)
+        library.check_spaces(env.observation_space, env.action_space)
+        self.library = library
+        self.preference = np.asarray(preference, dtype=np.float64)
+        self.skill_steps = int(skill_steps)
+        self.gamma = float(gamma)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (1,), dtype=np.float32)
+        self._obs: np.ndarray | None = None
+
+    def reset(self, **kwargs):
+        obs, info = self.env.reset(**kwargs)
+        self._obs = obs
+        return obs, info
+
+    def step(self, action):
+        skill = decode_skill(np.asarray(action).reshape(-1)[0], len(self.library.names))
+        total, discount = 0.0, 1.0
+        vector = None
+        obs = self._obs
+        terminated = truncated = False
+        info: dict[str, Any] = {}
+        steps = 0
+        for _ in range(self.skill_steps):
+            obs, r, terminated, truncated, info = self.env.step(self.library.act(skill, obs))
+            vector = r if vector is None else vector + r
+            total += discount * scalarise(r, self.preference)
+            discount *= self.gamma
+            steps += 1
+            if terminated or truncated:
+                break
+        self._obs = obs
+        info = dict(info, skill=skill, skill_steps=steps, vector_reward=vector)
+        return obs, total, terminated, truncated, info
+
+
+class HDDPG(DDPG):
+    """Algorithm 2: DDPG over the skill library (pass the plain scenario env and the library).
+
+    ``gamma`` is the per-control-step discount; the critic's bootstrap uses
+    ``gamma ** skill_steps``.  (At a time-limit truncation SB3 bootstraps with
+    the full ``gamma ** skill_steps`` even when fewer steps were left; with
+    150-step episodes and 5-step skills that never happens.)
+    """
+
+    def __init__(
+        self,
+        policy: Any,
+        env: Any,
+        skill_library: SkillLibrary | None = None,
+        preference: np.ndarray | None = None,
+        skill_steps: int = 5,
+        gamma: float = 0.99,
+        **kwargs: Any,
+    ) -> None:
+        self.skill_steps = int(skill_steps)
+        self.step_gamma = float(gamma)
+        if skill_library is not None and not isinstance(env, SkillExecution):
+            n = env.unwrapped.reward_space.shape[0]
+            pref = np.full(n, 1.0 / n) if preference is None else preference
+            env = SkillExecution(env, skill_library, pref, self.skill_steps, self.step_gamma)
+        if kwargs.get("_init_setup_model") is False:  # SB3's load(): gamma comes from the saved data
+            super().__init__(policy, env, **kwargs)
+        else:
+            super().__init__(policy, env, gamma=self.step_gamma**self.skill_steps, **kwargs)

@@ -1,0 +1,194 @@
+"""IM-MORL (Abdelfattah et al. 2018): preference explorer + RFPB + DDPG over atomic actions.
+
+Training phase: blocks of ``episodes_per_preference`` episodes; before each,
+the explorer picks a preference and RFPB (Algorithm 1) bootstraps the policy
+for it from the steppingstone store; the optimiser then learns on the
+scalarised reward ``P . r`` with an empty replay buffer (Algorithm 2's
+initialisation).  Testing phase: the same, online, with the test preference.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from safetensors.torch import load_file, save_file
+
+from gim.envs.wrappers import LinearScalarisation
+from gim.morl.explorer import PreferenceExplorer
+from gim.morl.methods.base import EpisodeRecord, Method
+from gim.morl.rfpb import PolicyStore, Steppingstone, bootstrap, fuzzy_membership, region_name
+from gim.skills.samplers import GimeParams
+from gim.skills.trainer import stream_seed
+
+TRAIN, TEST = 1, 2
+
+
+class IMMORL(Method):
+    """Explorer + RFPB + SB3 DDPG over the four wheel controls."""
+
+    name = "im_morl"
+
+    def __init__(self, cfg, env, seed, library=None) -> None:
+        super().__init__(cfg, env, seed, library)
+        m = cfg.method
+        e = dict(m.explorer)
+        step = float(e.pop("step"))
+        self.explorer = PreferenceExplorer(stream_seed(self.seed, 21), GimeParams(**e), step=step)
+        self.store = PolicyStore(self.n_objectives)
+        self.kappa, self.window = float(m.kappa), int(m.window)
+        self.env = self.make_env()
+        self.model = self.make_model()
+        self.current: Steppingstone | None = None  # the policy serving the last preference
+        self.last_preference: np.ndarray | None = None
+        self.log: list[dict[str, Any]] = []
+
+    # -- the optimiser (GIM-MORL overrides these two) ---------------------
+    def make_env(self):
+        pref = np.full(self.n_objectives, 1.0 / self.n_objectives)
+        return LinearScalarisation(self.recorder, pref)
+
+    def optimiser_class(self):
+        from stable_baselines3 import DDPG
+
+        return DDPG, {}
+
+    def make_model(self):
+        from stable_baselines3.common.noise import OrnsteinUhlenbeckActionNoise
+
+        d = self.cfg.method.ddpg
+        cls, extra = self.optimiser_class()
+        n_act = self.env.action_space.shape[0]
+        noise = OrnsteinUhlenbeckActionNoise(
+            mean=np.zeros(n_act), sigma=float(d.ou_sigma) * np.ones(n_act), theta=float(d.ou_theta)
+        )
+        return cls(
+            "MlpPolicy",
+            self.env,
+            learning_rate=float(d.learning_rate),
+            buffer_size=int(d.buffer_size),
+            learning_starts=int(d.learning_starts),
+            batch_size=int(d.batch_size),
+            tau=float(d.tau),
+            gamma=float(d.gamma),
+            train_freq=int(d.train_freq),
+            gradient_steps=int(d.gradient_steps),
+            action_noise=noise,
+            policy_kwargs={"net_arch": list(d.net_arch)},
+            seed=stream_seed(self.seed, 22),
+            device="cpu",
+            **extra,
+        )
+
+    def set_preference(self, preference: np.ndarray) -> None:
+        self.env.preference = np.asarray(preference, dtype=np.float64)
+
+    # -- Algorithm 1 + 2 per block -----------------------------------------
+    def _fresh_policy(self, seed: int) -> None:
+        """A newly initialised actor-critic with fresh optimisers (Algorithm 2, lines 1-2)."""
+        from stable_baselines3.common.utils import set_random_seed
+
+        m = self.model
+        set_random_seed(seed)
+        m.policy = m.policy_class(m.observation_space, m.action_space, m.lr_schedule, **m.policy_kwargs).to(m.device)
+        m._create_aliases()
+
+    def _switch(self, preference: np.ndarray, seed: int) -> None:
+        """RFPB on the change from the last preference to ``preference``; sets the optimiser's theta'."""
+        if self.current is not None:
+            self.current.params = {k: v.detach().clone() for k, v in self.model.policy.state_dict().items()}
+        chosen = bootstrap(self.store, preference, self.last_preference, self.current)
+        self._fresh_policy(seed)
+        if chosen is not None:  # Algorithm 2, lines 3-4: initialise from theta'
+            self.model.policy.load_state_dict(chosen.params)
+        returns = list(chosen.returns) if chosen is not None else []
+        self.current = Steppingstone(params={}, returns=returns, window=self.window, kappa=self.kappa)
+        self.last_preference = np.asarray(preference, dtype=np.float64)
+        self.set_preference(preference)
+
+    def _learn(self, episodes: int, seed: int) -> list[EpisodeRecord]:
+        from stable_baselines3.common.callbacks import StopTrainingOnMaxEpisodes
+
+        self.model.env.seed(seed)
+        self.model.replay_buffer.reset()  # Algorithm 2: initialise the replay buffer
+        self.recorder.pop()
+        self.model.learn(
+            total_timesteps=10**9, callback=StopTrainingOnMaxEpisodes(episodes), reset_num_timesteps=True
+        )
+        records = self.recorder.pop()
+        scal = [float(np.dot(self.last_preference, r.vector_return)) for r in records]
+        self.current.returns = (self.current.returns + scal)[-self.window :]
+        return records
+
+    def n_train_blocks(self) -> int:
+        p = self.cfg.protocol
+        return max(1, int(p.train_episodes) // int(p.episodes_per_preference))
+
+    def train_block(self, block: int):
+        arm, pref = self.explorer.choose_preference()
+        self._switch(pref, stream_seed(self.seed, TRAIN, block, 1))
+        records = self._learn(int(self.cfg.protocol.episodes_per_preference), stream_seed(self.seed, TRAIN, block, 2))
+        scal = [float(np.dot(pref, r.vector_return)) for r in records]
+        info = self.explorer.observe(arm, scal)
+        self.log.append({"phase": "train", "block": block, "w1": float(pref[0]), **info})
+        return pref, records
+
+    def test_block(self, preference, episodes, block):
+        self._switch(np.asarray(preference), stream_seed(self.seed, TEST, block, 1))
+        return self._learn(int(episodes), stream_seed(self.seed, TEST, block, 2))
+
+    # -- checkpoints and the coverage set ------------------------------
+    def _members(self) -> dict[str, Steppingstone]:
+        out = {region_name(g): s for g, s in self.store.policies.items()}
+        if self.current is not None:
+            self.current.params = {k: v.detach().clone() for k, v in self.model.policy.state_dict().items()}
+            out["current"] = self.current
+        return out
+
+    def save(self, folder: Path) -> None:
+        folder.mkdir(parents=True, exist_ok=True)
+        members = self._members()
+        tensors = {f"{n}/{k}": v.contiguous() for n, s in members.items() for k, v in s.params.items()}
+        if tensors:
+            save_file(tensors, str(folder / "policies.safetensors"))
+        meta = {
+            "members": {n: {"returns": s.returns} for n, s in members.items()},
+            "regions": {region_name(g): list(g) for g in self.store.policies},
+            "last_preference": None if self.last_preference is None else self.last_preference.tolist(),
+            "log": self.log,
+        }
+        (folder / "method.json").write_text(json.dumps(meta))
+        torch.save(self.explorer.state_dict(), folder / "explorer.pt")
+
+    def load(self, folder: Path) -> None:
+        meta = json.loads((folder / "method.json").read_text())
+        tensors = load_file(str(folder / "policies.safetensors")) if (folder / "policies.safetensors").is_file() else {}
+
+        def member(n: str) -> Steppingstone:
+            params = {k.split("/", 1)[1]: v for k, v in tensors.items() if k.split("/", 1)[0] == n}
+            return Steppingstone(params, list(meta["members"][n]["returns"]), self.window, self.kappa)
+
+        self.store.policies = {tuple(g): member(n) for n, g in meta["regions"].items()}
+        self.current = member("current") if "current" in meta["members"] else None
+        if self.current is not None:
+            self.model.policy.load_state_dict(self.current.params)
+        lp = meta["last_preference"]
+        self.last_preference = None if lp is None else np.array(lp)
+        self.log = meta["log"]
+        self.explorer.load_state_dict(torch.load(folder / "explorer.pt", weights_only=False))
+
+    def coverage_set(self) -> list[dict[str, Any]]:
+        out = []
+        for g, s in self.store.policies.items():
+            actor = {k: v for k, v in s.params.items() if k.startswith("actor.")}
+            out.append({"name": region_name(g), "params": actor, "meta": {"region": list(g), "beta": s.beta}})
+        return out
+
+    def region_of(self, preference) -> str:
+        return region_name(fuzzy_membership(preference))
+
+    def close(self) -> None:
+        self.env.close()
