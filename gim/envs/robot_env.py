@@ -86,35 +86,14 @@ class RobotEnv(gym.Env):
         self.non_stationary = bool(non_stationary)
         self.render_mode = render_mode
 
-        self.sim = Simulation(cfg.sim.control_period / cfg.sim.substeps, cfg.sim.substeps)
         self.boxes: list[Box] = arena_boxes(cfg.arena.size, cfg.arena.object_height)
-        for b in self.boxes:
-            self.sim.add_box(b, CLASS_RGBA[b.object_class], solid=True)
-        self.robot = Robot(self.sim, cfg.robot.f_max, cfg.robot.wheel_speed_max)
-        self.sensors = ProximitySensors(self.sim, cfg.sensors.range, cfg.sensors.height)
-        cam = cfg.camera
-        self.camera = Camera(
-            self.sim,
-            getattr(cam.backend, "value", cam.backend),
-            getattr(cam.format, "value", cam.format),
-            cam.size,
-            cam.fov_deg,
-            cam.height,
-            cam.max_depth,
-            cfg.arena.object_height,
-            bound=cfg.arena.size / 2.0 + WALL_THICKNESS,
-        )
-
         self.scenario = self.scenario_cls(scfg)
         rng = np.random.default_rng([self.layout_seed, LAYOUT_STREAM])
         self.objects: list[SceneObject] = self.scenario.layout(rng, self._place)
-        half = cfg.arena.object_half_size
-        for obj in self.objects:
-            box = Box((float(obj.xy[0]), float(obj.xy[1])), (half, half), cfg.arena.object_height, obj.kind)
-            obj.body = self.sim.add_box(box, CLASS_RGBA[obj.kind], solid=False)
         self.initial_positions = np.array([o.xy for o in self.objects]).reshape(-1, 2)
         self.movable = [i for i, o in enumerate(self.objects) if o.movable]
         self.layout_moves = 0
+        self._build_world()
 
         n_obs = N_SENSORS + self.camera.dim
         self.observation_space = gym.spaces.Box(0.0, 1.0, (n_obs,), dtype=np.float32)
@@ -131,6 +110,42 @@ class RobotEnv(gym.Env):
         self.pose = (0.0, 0.0, 0.0)
         self.last_sensors = np.ones(N_SENSORS)
         self.last_frame: CameraFrame | None = None
+
+    def _build_world(self) -> None:
+        """Create the physics client with the arena, the objects at their positions and the robot."""
+        cfg = self.cfg
+        self.sim = Simulation(cfg.sim.control_period / cfg.sim.substeps, cfg.sim.substeps)
+        for b in self.boxes:
+            self.sim.add_box(b, CLASS_RGBA[b.object_class], solid=True)
+        half = cfg.arena.object_half_size
+        for obj in self.objects:
+            box = Box((float(obj.xy[0]), float(obj.xy[1])), (half, half), cfg.arena.object_height, obj.kind)
+            obj.body = self.sim.add_box(box, CLASS_RGBA[obj.kind], solid=False)
+            obj.present = True
+        self.robot = Robot(self.sim, cfg.robot.f_max, cfg.robot.wheel_speed_max)
+        self.sensors = ProximitySensors(self.sim, cfg.sensors.range, cfg.sensors.height)
+        cam = cfg.camera
+        self.camera = Camera(
+            self.sim,
+            getattr(cam.backend, "value", cam.backend),
+            getattr(cam.format, "value", cam.format),
+            cam.size,
+            cam.fov_deg,
+            cam.height,
+            cam.max_depth,
+            cfg.arena.object_height,
+            bound=cfg.arena.size / 2.0 + WALL_THICKNESS,
+        )
+
+    def rebuild(self) -> None:
+        """A fresh physics client in the current layout.
+
+        Bullet's broad phase keeps a history of every body added and removed,
+        and that history nudges the numbers.  Long runs call this at each
+        checkpoint, so that a resumed run continues exactly as an uninterrupted one.
+        """
+        self.sim.close()
+        self._build_world()
 
     # -- layout -------------------------------------------------------------
     def _place(self, rng: np.random.Generator, n: int, taken: list[np.ndarray]) -> list[np.ndarray]:

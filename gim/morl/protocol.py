@@ -38,7 +38,7 @@ def run_dir_for(cfg: DictConfig) -> Path:
     )
 
 
-def test_schedule(cfg: DictConfig, n_objectives: int) -> list[np.ndarray]:
+def preference_schedule(cfg: DictConfig, n_objectives: int) -> list[np.ndarray]:
     """The test phase's preferences in order, validated (UserError, one line)."""
     prefs = [np.asarray(p, dtype=np.float64) for p in cfg.protocol.test_preferences]
     if not prefs:
@@ -50,7 +50,9 @@ def test_schedule(cfg: DictConfig, n_objectives: int) -> list[np.ndarray]:
                 f"'{cfg.scenario.name}' has {n_objectives} objectives"
             )
         if (p < 0).any() or abs(p.sum() - 1.0) > 1e-6:
-            raise UserError(f"test preference {i + 1} {p.tolist()} must be non-negative and sum to 1 (sums to {p.sum():g})")
+            raise UserError(
+                f"test preference {i + 1} {p.tolist()} must be non-negative and sum to 1 (sums to {p.sum():g})"
+            )
     return prefs
 
 
@@ -87,7 +89,7 @@ def validate(cfg: DictConfig):
             raise UserError(f"protocol.{key} must be at least 1 (got {p[key]})")
     env = make_env(cfg)
     try:
-        test_schedule(cfg, env.unwrapped.reward_space.shape[0])
+        preference_schedule(cfg, env.unwrapped.reward_space.shape[0])
         library = None
         if cls.uses_skills:
             library = resolve_library(cfg)
@@ -116,7 +118,7 @@ def run_protocol(cfg: DictConfig, progress: bool = True) -> dict:
         print(f"{out}: already finished", file=sys.stderr)
         return json.loads((out / "summary.json").read_text())
     method = cls(cfg, env, int(cfg.seed), library)
-    prefs = test_schedule(cfg, method.n_objectives)
+    prefs = preference_schedule(cfg, method.n_objectives)
     n_train = method.n_train_blocks()
     state = _read_state(ckpt)
     if state and state.get("config_hash") != h:
@@ -124,7 +126,7 @@ def run_protocol(cfg: DictConfig, progress: bool = True) -> dict:
     rows: list[dict] = state.get("rows", [])
     done = int(state.get("blocks_done", 0))
     if done:
-        method.load(ckpt / "method")
+        method.load(ckpt / state["method_dir"])
         env.unwrapped.episode_index = int(state["episode_index"])
         print(f"resuming {out} after block {done}", file=sys.stderr)
     total = n_train + len(prefs)
@@ -143,18 +145,21 @@ def run_protocol(cfg: DictConfig, progress: bool = True) -> dict:
                 new = [_row(phase, block, pref, r) for r in records]
                 rows.extend(new)
                 scal = [r["scalarised"] for r in new]
-                mlflow.log_metrics(
-                    {f"{phase}/median_scalarised": float(np.median(scal)) if scal else 0.0, f"{phase}/w1": float(pref[0])},
-                    step=b,
-                )
-                method.save(ckpt / "method")
+                median = float(np.median(scal)) if scal else 0.0
+                mlflow.log_metrics({f"{phase}/median_scalarised": median, f"{phase}/w1": float(pref[0])}, step=b)
+                method_dir = f"method.b{b + 1}"  # a new folder per block: a kill never leaves a mixed one
+                method.save(ckpt / method_dir)
                 _write_state(ckpt, {
                     "blocks_done": b + 1,
+                    "method_dir": method_dir,
                     "rows": rows,
                     "episode_index": int(env.unwrapped.episode_index),
                     "mlflow_run_id": run.info.run_id,
                     "config_hash": h,
                 })
+                for old in ckpt.glob("method.b*"):
+                    if old.name != method_dir:
+                        shutil.rmtree(old)
                 bar.set_postfix_str(f"{phase} w1={pref[0]:.2f} median {np.median(scal) if scal else 0:.2f}")
                 bar.update(1)
             bar.close()
@@ -243,4 +248,4 @@ def _finish(cfg: DictConfig, out: Path, rows: list[dict], method, prefs) -> dict
     return summary
 
 
-__all__ = ["run_protocol", "test_schedule", "validate"]
+__all__ = ["run_protocol", "preference_schedule", "validate"]

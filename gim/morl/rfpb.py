@@ -51,7 +51,7 @@ def region_order(n_objectives: int, sets=FUZZY_SETS, resolution: int = 200) -> l
     """Every region the simplex reaches, in order along it (for two objectives: by w1)."""
     if n_objectives == 2:
         seen: list[Region] = []
-        for w1 in np.linspace(0.0, 1.0, resolution + 1):
+        for w1 in (np.arange(resolution) + 0.5) / resolution:  # midpoints: no exact ties
             g = fuzzy_membership([w1, 1.0 - w1], sets)
             if g not in seen:
                 seen.append(g)
@@ -97,6 +97,13 @@ class PolicyStore:
         after = self.order[i + 1] if i + 1 < len(self.order) else None
         return before, after
 
+    def region_of(self, preference) -> Region:
+        """FuzzyMembership, snapped to the nearest ordered region at an exact tie between two sets."""
+        g = fuzzy_membership(preference, self.sets)
+        if g in self.order:
+            return g
+        return min(self.order, key=lambda r: sum(abs(a - b) for a, b in zip(r, g, strict=True)))
+
     def get(self, g: Region | None) -> Steppingstone | None:
         return None if g is None else self.policies.get(g)
 
@@ -107,9 +114,19 @@ def bootstrap(
     """Algorithm 1 on a preference change ``p_prev -> p_t``; returns ``pi'`` (None = start afresh).
 
     ``outgoing`` is the policy that served ``p_prev`` (None at the very start).
-    The store is updated in place (lines 11-16) after ``pi'`` is chosen (lines 1-10).
+    Project choice: the outgoing policy is stored first (lines 11-17), then
+    ``pi'`` is chosen (lines 1-10).  In the pseudo-code's order a new
+    preference in the outgoing policy's own region would ignore that policy
+    (loading an older one, or starting afresh when the region was empty).
     """
-    g_i = fuzzy_membership(p_t, store.sets)  # line 1
+    if p_prev is not None and outgoing is not None:
+        g_j = store.region_of(p_prev)  # line 11
+        stored = store.get(g_j)
+        if stored is not None:  # lines 12-13
+            store.policies[g_j] = max((stored, outgoing), key=lambda pi: pi.beta)
+        else:  # lines 14-15
+            store.policies[g_j] = outgoing  # line 17: stored in Pi
+    g_i = store.region_of(p_t)  # line 1
     before, after = store.neighbours(g_i)
     own, prev_nb, next_nb = store.get(g_i), store.get(before), store.get(after)
     if own is not None:  # lines 2-3
@@ -120,11 +137,4 @@ def bootstrap(
         chosen = None
     else:  # lines 8-9
         chosen = prev_nb if prev_nb is not None else next_nb
-    if p_prev is not None and outgoing is not None:
-        g_j = fuzzy_membership(p_prev, store.sets)  # line 11
-        stored = store.get(g_j)
-        if stored is not None:  # lines 12-13
-            store.policies[g_j] = max((stored, outgoing), key=lambda pi: pi.beta)
-        else:  # lines 14-15
-            store.policies[g_j] = outgoing  # line 17: stored in Pi
     return chosen  # lines 18-22: theta' = theta(pi') or nothing

@@ -166,10 +166,9 @@ class SkillTrainer:
     # -- the cycle ------------------------------------------------------
     def practise(self, cycle: int, skill: int) -> None:
         """Step 2: skill's DDPG trains for ``episodes_per_cycle`` episodes."""
-        from stable_baselines3.common.utils import set_random_seed
-
         model = self.models[skill]
-        set_random_seed(stream_seed(self.seed, cycle, 1))
+        self.envs[skill].arena.rebuild()  # same physics history from every checkpoint on
+        model.set_random_seed(stream_seed(self.seed, cycle, 1))  # global streams and the action space's
         model.env.seed(stream_seed(self.seed, cycle, 2))
         model._last_obs = None  # every cycle starts a fresh episode (resume-exact)
         model.action_noise.reset()
@@ -181,6 +180,7 @@ class SkillTrainer:
         n = int(self.cfg.skill_learning.eval_episodes)
         ratios = np.zeros(len(SKILLS))
         env = self.eval_env
+        env.arena.rebuild()
         for j, skill in enumerate(SKILLS):
             env.skill = skill
             actor = self.models[j].actor

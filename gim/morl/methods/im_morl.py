@@ -89,10 +89,8 @@ class IMMORL(Method):
     # -- Algorithm 1 + 2 per block -----------------------------------------
     def _fresh_policy(self, seed: int) -> None:
         """A newly initialised actor-critic with fresh optimisers (Algorithm 2, lines 1-2)."""
-        from stable_baselines3.common.utils import set_random_seed
-
         m = self.model
-        set_random_seed(seed)
+        m.set_random_seed(seed)  # the global streams and the action space's own (warm-up actions)
         m.policy = m.policy_class(m.observation_space, m.action_space, m.lr_schedule, **m.policy_kwargs).to(m.device)
         m._create_aliases()
 
@@ -112,6 +110,7 @@ class IMMORL(Method):
     def _learn(self, episodes: int, seed: int) -> list[EpisodeRecord]:
         from stable_baselines3.common.callbacks import StopTrainingOnMaxEpisodes
 
+        self.recorder.unwrapped.rebuild()  # same physics history from every checkpoint on
         self.model.env.seed(seed)
         self.model.replay_buffer.reset()  # Algorithm 2: initialise the replay buffer
         self.recorder.pop()

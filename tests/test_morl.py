@@ -1,0 +1,279 @@
+"""Phase 2: RFPB, HDDPG, the explorer, the protocol and `gim morl run`."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+
+from gim.config import PAPER_TEST_PREFERENCES, compose
+from gim.errors import UserError
+from gim.morl.explorer import PreferenceExplorer, candidate_preferences
+from gim.morl.hddpg import HDDPG, SkillExecution, decode_skill
+from gim.morl.methods.base import EpisodeRecorder
+from gim.morl.protocol import preference_schedule, run_protocol
+from gim.morl.rfpb import PolicyStore, Steppingstone, bootstrap, fuzzy_membership, memberships, robustness
+from gim.skills.library import SkillLibrary, actor_network
+from gim.skills.rewards import SKILL_NAMES
+
+LOW, MED, HIGH = 0, 1, 2
+
+
+def test_fuzzy_membership_on_hand_computed_preferences():
+    np.testing.assert_allclose(memberships(0.66), [0.0, 0.68, 0.32])
+    np.testing.assert_allclose(memberships(0.34), [0.32, 0.68, 0.0])
+    np.testing.assert_allclose(memberships(0.0), [1.0, 0.0, 0.0])
+    assert fuzzy_membership([0.66, 0.34]) == (MED, MED)
+    assert fuzzy_membership([0.33, 0.67]) == (MED, MED)  # 0.33: low 0.34 < medium 0.66
+    assert fuzzy_membership([0.88, 0.12]) == (HIGH, LOW)
+    assert fuzzy_membership([0.1, 0.9]) == (LOW, HIGH)
+    store = PolicyStore(2)
+    assert store.order == [(LOW, HIGH), (MED, MED), (HIGH, LOW)]
+    assert store.neighbours((MED, MED)) == ((LOW, HIGH), (HIGH, LOW))
+    assert store.neighbours((LOW, HIGH)) == (None, (MED, MED))
+
+
+def test_robustness_on_a_hand_computed_window():
+    assert robustness([1.0, 2.0, 3.0, 4.0], kappa=1.0) == pytest.approx(2.5 - np.sqrt(1.25))
+    assert robustness([5.0, 5.0], kappa=2.0) == 5.0
+    s = Steppingstone({}, returns=[100.0] + [1.0, 3.0] * 10, window=20)
+    assert s.beta == pytest.approx(1.0)  # the window keeps the last 20 returns only: mean 2, std 1
+
+
+def _pi(tag, returns):
+    return Steppingstone({"tag": torch.tensor([tag])}, returns=list(returns))
+
+
+def test_algorithm_1_own_region_is_loaded():
+    store = PolicyStore(2)
+    own = _pi(1, [5, 5])
+    store.policies[(MED, MED)] = own
+    assert bootstrap(store, [0.6, 0.4], None, None) is own
+
+
+def test_algorithm_1_both_neighbours_the_higher_beta_wins():
+    store = PolicyStore(2)
+    store.policies[(LOW, HIGH)] = _pi(1, [10, 0])  # beta 0
+    store.policies[(HIGH, LOW)] = better = _pi(2, [4, 4])  # beta 4
+    assert bootstrap(store, [0.5, 0.5], None, None) is better
+
+
+def test_algorithm_1_one_neighbour_is_taken():
+    store = PolicyStore(2)
+    store.policies[(HIGH, LOW)] = only = _pi(2, [1, 1])
+    assert bootstrap(store, [0.5, 0.5], None, None) is only
+
+
+def test_algorithm_1_no_neighbour_starts_afresh_and_stores_the_outgoing():
+    store = PolicyStore(2)
+    out = _pi(3, [2, 2])
+    assert bootstrap(store, [0.1, 0.9], [0.9, 0.1], out) is None  # (high, low) is no neighbour of (low, high)
+    assert store.policies == {(HIGH, LOW): out}
+    # the outgoing replaces a stored policy only with a higher beta
+    worse = _pi(4, [0, 1])
+    bootstrap(store, [0.1, 0.9], [0.95, 0.05], worse)
+    assert store.policies[(HIGH, LOW)] is out
+    best = _pi(5, [9, 9])
+    bootstrap(store, [0.1, 0.9], [0.95, 0.05], best)
+    assert store.policies[(HIGH, LOW)] is best
+
+
+def test_decoding_maps_ends_and_midpoints_to_the_right_skill():
+    assert decode_skill(-1.0, 10) == 0 and decode_skill(1.0, 10) == 9
+    for i in range(10):
+        assert decode_skill(-1.0 + 0.2 * i + 0.1, 10) == i
+    assert decode_skill(0.0, 10) == 5 and decode_skill(-1e-9, 10) == 4
+    assert decode_skill(5.0, 4) == 3
+
+
+def constant_library(tmp_path):
+    """A library whose skill j always outputs the action [a_j, a_j, 1, 1] with distinct a_j."""
+    actors = {}
+    for j, name in enumerate(SKILL_NAMES):
+        net = actor_network(144, 4, [8])
+        with torch.no_grad():
+            for p in net.parameters():
+                p.zero_()
+            net[-2].bias.copy_(torch.atanh(torch.tensor([-0.9 + 0.2 * j, -0.9 + 0.2 * j, 0.5, 0.5])))
+        actors[name] = net
+    SkillLibrary.save(
+        tmp_path / "lib", actors, gym.spaces.Box(0, 1, (144,)), gym.spaces.Box(-1, 1, (4,)), [8], {}, {}
+    )
+    return SkillLibrary.load(tmp_path / "lib")
+
+
+def test_skill_execution_runs_the_chosen_skill_for_skill_steps(tmp_path):
+    lib = constant_library(tmp_path)
+    base = gym.make("gim/TreasureSearch-v0", disable_env_checker=True)
+    rec = EpisodeRecorder(base)
+    env = SkillExecution(rec, lib, np.array([0.5, 0.5]), skill_steps=5, gamma=0.9)
+    env.reset(seed=0)
+    _, reward, _, _, info = env.step(np.array([0.5]))  # interval 7 of 10
+    assert info["skill"] == 7 and info["skill_steps"] == 5 and base.unwrapped.t == 5
+    force = (-0.9 + 0.2 * 7 + 1) / 2
+    assert base.unwrapped.robot.controls.force_left == pytest.approx(force, abs=1e-6)
+    discounted = sum(0.9**i * 0.5 * -1.0 for i in range(5))  # -1 time penalty each step, w1 = 0.5
+    if info["vector_reward"][1] == 0:
+        assert reward == pytest.approx(discounted)
+    base.close()
+
+
+def test_hddpg_learns_with_callbacks_progress_bar_and_round_trips(tmp_path):
+    from stable_baselines3.common.callbacks import StopTrainingOnMaxEpisodes
+
+    lib = constant_library(tmp_path)
+    env = gym.make("gim/TreasureSearch-v0", disable_env_checker=True)
+    model = HDDPG("MlpPolicy", env, skill_library=lib, skill_steps=5, gamma=0.99, learning_starts=10,
+                  policy_kwargs={"net_arch": [16, 16]}, seed=0, device="cpu", buffer_size=1000)
+    assert model.gamma == pytest.approx(0.99**5) and model.action_space.shape == (1,)
+    model.learn(total_timesteps=10**6, callback=StopTrainingOnMaxEpisodes(1), progress_bar=True)
+    assert 1 <= model.num_timesteps <= 30  # one episode of at most 150 / 5 skill choices
+    model.save(tmp_path / "h.zip")
+    loaded = HDDPG.load(tmp_path / "h.zip", env=SkillExecution(env, lib, np.array([0.5, 0.5]), 5, 0.99))
+    obs = np.random.default_rng(0).uniform(0, 1, (3, 144)).astype(np.float32)
+    np.testing.assert_array_equal(model.predict(obs, deterministic=True)[0], loaded.predict(obs, deterministic=True)[0])
+    assert loaded.skill_steps == 5 and loaded.gamma == pytest.approx(0.99**5)
+    env.close()
+
+
+def test_explorer_candidates_and_learning_progress():
+    prefs = candidate_preferences()
+    assert prefs.shape == (11, 2) and prefs[3].tolist() == [0.3, 0.7]
+    ex = PreferenceExplorer(seed=0)
+    arm, pref = ex.choose_preference()
+    info = ex.observe(arm, [1.0, 3.0])
+    assert set(info) == {"intrinsic_reward", "predictor_accuracy"} and ex.latest[arm] == 0.5
+
+
+def test_the_test_schedule_is_the_paper_table_in_order():
+    cfg = compose([])
+    prefs = preference_schedule(cfg, 2)
+    assert [p.tolist() for p in prefs] == PAPER_TEST_PREFERENCES
+    assert [p[0] for p in prefs] == [0.66, 0.33, 0.28, 0.54, 0.68, 0.44, 0.88, 0.65, 0.48, 0.71]
+
+
+@pytest.mark.parametrize(
+    "override, message",
+    [
+        ("method=nsga", "gim: error: unknown method 'nsga'; valid choices: gim_morl, im_morl"),
+        (
+            "protocol.test_preferences=[[0.5,0.6]]",
+            "gim: error: test preference 1 [0.5, 0.6] must be non-negative and sum to 1 (sums to 1.1)",
+        ),
+        (
+            "protocol.test_preferences=[[0.2,0.3,0.5]]",
+            "gim: error: test preference 1 [0.2, 0.3, 0.5] has 3 weights; scenario 'ts' has 2 objectives",
+        ),
+        ("env.camera.format=image", "gim: error: skill library spaces (observation 144, action 4) do not match"),
+    ],
+)
+def test_bad_morl_input_is_one_line_exit_2_and_leaves_nothing(tmp_path, override, message):
+    constant_library(tmp_path)
+    runs = tmp_path / "runs"
+    cmd = [sys.executable, "-m", "gim.cli", "morl", "run", "scenario=ts", "method=gim_morl",
+           f"skills={tmp_path / 'lib'}", f"runs_dir={runs}", override]
+    out = subprocess.run(cmd, capture_output=True, text=True, env=dict(os.environ, MLFLOW_TRACKING_URI=""))
+    assert out.returncode == 2
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(message)
+    assert not runs.exists()  # no run folder, no MLflow store
+
+
+def test_gim_morl_without_a_library_says_how_to_make_one(tmp_path):
+    with pytest.raises(UserError, match="no skill library under .*; make one with 'gim skills train'"):
+        run_protocol(compose(["method=gim_morl", f"runs_dir={tmp_path}"]))
+
+
+@pytest.mark.parametrize("scenario", ["sar", "ts", "rg"])
+@pytest.mark.parametrize("stationary", [True, False])
+@pytest.mark.parametrize("method", ["gim_morl", "im_morl"])
+def test_smoke_protocol_finishes_everywhere(tmp_path, monkeypatch, scenario, stationary, method):
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path}/mlflow.db")
+    constant_library(tmp_path)
+    cfg = compose([f"scenario={scenario}", f"stationary={str(stationary).lower()}", f"method={method}",
+                   f"skills={tmp_path / 'lib'}", f"runs_dir={tmp_path}"])
+    s = run_protocol(cfg, progress=False)
+    assert len(s["median_scalarised"]) == 10
+    assert s["sum_of_median_rewards"] == pytest.approx(sum(s["median_scalarised"]))
+    group = "stationary" if stationary else "nonstationary"
+    out = tmp_path / "morl" / scenario / group / method / "seed0"
+    import pandas as pd
+
+    df = pd.read_csv(out / "episodes.csv")
+    assert (df.phase == "test").sum() == 10 and (df.phase == "train").sum() == 4
+    assert df[df.phase == "test"].w1.tolist() == [p[0] for p in PAPER_TEST_PREFERENCES]
+    np.testing.assert_allclose(df.scalarised, df.w1 * df.return1 + df.w2 * df.return2)
+    manifest = json.loads((out / "coverage_set" / "manifest.json").read_text())
+    assert manifest["method"] == method and all("region" in m for m in manifest["members"])
+
+
+def _morl(runs, *extra, kill_after_block=None):
+    cmd = [sys.executable, "-m", "gim.cli", "morl", "run", "scenario=ts", "method=im_morl", "seed=2",
+           f"runs_dir={runs}", "protocol.train_episodes=6", *extra]
+    env = dict(os.environ, MLFLOW_TRACKING_URI=f"sqlite:///{runs}/mlflow.db")
+    if kill_after_block is None:
+        return subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=300)
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+    state = runs / "morl" / "ts" / "stationary" / "im_morl" / "seed2" / "checkpoint" / "state.json"
+    deadline = time.time() + 240
+    while time.time() < deadline:
+        try:
+            if json.loads(state.read_text())["blocks_done"] >= kill_after_block:
+                break
+        except (OSError, ValueError):
+            pass
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+
+
+def test_a_killed_morl_run_resumes_to_the_same_results(tmp_path):
+    whole = _morl(tmp_path / "whole")
+    assert whole.returncode == 0, whole.stderr
+    _morl(tmp_path / "killed", kill_after_block=4)
+    run = tmp_path / "killed" / "morl" / "ts" / "stationary" / "im_morl" / "seed2"
+    assert not (run / "summary.json").exists()
+    resumed = _morl(tmp_path / "killed")
+    assert resumed.returncode == 0 and "resuming" in resumed.stderr
+    ref = tmp_path / "whole" / "morl" / "ts" / "stationary" / "im_morl" / "seed2"
+    assert (ref / "episodes.csv").read_text() == (run / "episodes.csv").read_text()
+    a, b = json.loads((ref / "summary.json").read_text()), json.loads((run / "summary.json").read_text())
+    assert a == b
+
+
+def test_a_morl_sweep_of_two_seeds_records_two_children_under_one_parent(tmp_path):
+    import mlflow
+
+    uri = f"sqlite:///{tmp_path}/mlflow.db"
+    out = subprocess.run(
+        [sys.executable, "-m", "gim.cli", "morl", "run", "-m", "seed=0,1", "method=im_morl", "scenario=ts",
+         "hydra/launcher=joblib", f"runs_dir={tmp_path}"],
+        capture_output=True, text=True, env=dict(os.environ, MLFLOW_TRACKING_URI=uri), timeout=300,
+    )
+    assert out.returncode == 0, out.stderr
+    mlflow.set_tracking_uri(uri)
+    runs = mlflow.search_runs(experiment_names=["gim-morl"], output_format="list")
+    parents = [r for r in runs if "mlflow.parentRunId" not in r.data.tags]
+    children = [r for r in runs if "mlflow.parentRunId" in r.data.tags]
+    assert len(parents) == 1 and parents[0].info.run_name == "morl-sweep"
+    assert sorted(c.data.params["seed"] for c in children) == ["0", "1"]
+    assert {c.data.tags["mlflow.parentRunId"] for c in children} == {parents[0].info.run_id}
+    assert all("sum_of_median_rewards" in c.data.metrics for c in children)
+
+
+def test_an_exact_tie_snaps_to_an_ordered_region():
+    store = PolicyStore(2)
+    assert fuzzy_membership([0.25, 0.75]) == (LOW, MED)  # ties broken towards the lower set
+    assert store.region_of([0.25, 0.75]) in store.order
+
+
+def test_a_new_preference_in_the_outgoing_policys_region_keeps_that_policy():
+    store = PolicyStore(2)
+    out = _pi(1, [3, 3])
+    assert bootstrap(store, [0.6, 0.4], [0.5, 0.5], out) is out
