@@ -79,6 +79,9 @@ class ScenarioConfig:
     """Base of every scenario's parameters; ``name`` is the group option."""
 
     name: str = MISSING
+    tlo_objective: int = 0  # TLO: index of the thresholded (primary) objective
+    tlo_thresholds: list[float] = field(default_factory=list)  # TLO: the threshold grid (episode return)
+    hv_reference: list[float] = field(default_factory=list)  # hypervolume reference point (per objective)
 
 
 @dataclass
@@ -204,7 +207,8 @@ class ProtocolConfig:
 
     train_episodes: int = 2500
     test_episodes: int = 250  # per test preference
-    episodes_per_preference: int = 25  # a training block: the explorer's preference changes after it
+    episodes_per_preference: int = 25  # a training block: one preference (OLS: weight, TLO: threshold)
+    eval_episodes: int = 5  # OLS and TLO: episodes that measure a policy's value vector
     test_preferences: list[list[float]] = field(default_factory=lambda: [list(p) for p in PAPER_TEST_PREFERENCES])
 
 
@@ -276,9 +280,31 @@ SCENARIO_SCHEMAS: dict[str, type[ScenarioConfig]] = {
 }
 
 
+@dataclass
+class OLSConfig(MethodConfig):
+    """Optimistic linear support with a DDPG per corner weight."""
+
+    name: str = "ols"
+    epsilon: float = 1e-3  # stop when no corner weight can improve more
+    online_learning: bool = False  # testing: serve the best w . V member without learning
+    ddpg: DDPGConfig = field(default_factory=lambda: DDPGConfig(learning_starts=100, buffer_size=20_000))
+
+
+@dataclass
+class TLOConfig(MethodConfig):
+    """Thresholded lexicographic ordering with a vector-critic DDPG, one policy per threshold."""
+
+    name: str = "tlo"
+    c: float = 0.01  # actor objective min(Q_primary, tau) + c * Q_secondary
+    online_learning: bool = False
+    ddpg: DDPGConfig = field(default_factory=lambda: DDPGConfig(learning_starts=100, buffer_size=20_000))
+
+
 METHOD_SCHEMAS: dict[str, type[MethodConfig]] = {
     "gim_morl": GIMMORLConfig,
     "im_morl": IMMORLConfig,
+    "ols": OLSConfig,
+    "tlo": TLOConfig,
 }
 
 

@@ -161,7 +161,7 @@ def test_the_test_schedule_is_the_paper_table_in_order():
 @pytest.mark.parametrize(
     "override, message",
     [
-        ("method=nsga", "gim: error: unknown method 'nsga'; valid choices: gim_morl, im_morl"),
+        ("method=nsga", "gim: error: unknown method 'nsga'; valid choices: gim_morl, im_morl, ols, tlo"),
         (
             "protocol.test_preferences=[[0.5,0.6]]",
             "gim: error: test preference 1 [0.5, 0.6] must be non-negative and sum to 1 (sums to 1.1)",

@@ -14,6 +14,7 @@ protocol:
   train_episodes: 60
   test_episodes: 5
   episodes_per_preference: 5
+  eval_episodes: 2
 env:
   nonstationary:
     every_episodes: 10   # scaled with the episodes: 11 moves in 110 episodes (paper: 50 in 5000)

@@ -15,6 +15,7 @@ protocol:
   train_episodes: 4
   test_episodes: 1
   episodes_per_preference: 2
+  eval_episodes: 1
 env:
   nonstationary:
     every_episodes: 3

@@ -1,0 +1,5 @@
+defaults:
+  - ols_schema
+  - _self_
+
+name: ols

@@ -1,0 +1,5 @@
+defaults:
+  - tlo_schema
+  - _self_
+
+name: tlo

@@ -1,0 +1,205 @@
+"""Thresholded lexicographic ordering (TLO; Gabor, Kalmar, Szepesvari 1998; Vamplew's reference ordering).
+
+The ordering (:func:`tlo_key`): objectives are compared in priority order by
+``min(Q_i, tau_i)``; the last objective is unthresholded; remaining ties are
+broken by the raw values in priority order.  A tabular TLO learner
+(:func:`tlo_value_iteration`) validates it on deep-sea-treasure; for the
+robot scenarios a DDPG with a vector critic (one head per objective) learns
+an actor that maximises ``min(Q_primary, tau) + c * Q_secondary``, one policy
+per threshold of the scenario's grid (``scenario.tlo_thresholds`` on
+``scenario.tlo_objective``).  The thresholds are compared with the critic's
+return-to-go, not with the return accumulated so far (the usual deep-TLO
+approximation).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch as th
+import torch.nn.functional as F
+from stable_baselines3 import DDPG
+from stable_baselines3.common.buffers import ReplayBuffer
+from stable_baselines3.common.utils import polyak_update
+
+from gim.morl.methods.base import Method
+
+
+def tlo_key(q: np.ndarray, thresholds: list[float], order: list[int]) -> tuple[float, ...]:
+    """Sort key of a Q-vector under TLO: thresholded values in priority order, the last raw, then raw ties."""
+    q = np.asarray(q, dtype=np.float64)
+    head = tuple(float(min(q[i], thresholds[k])) for k, i in enumerate(order[:-1]))
+    return head + (float(q[order[-1]]),) + tuple(float(q[i]) for i in order)
+
+
+def tlo_better(qa: np.ndarray, qb: np.ndarray, thresholds: list[float], order: list[int]) -> int:
+    """+1 if ``qa`` is preferred to ``qb`` under TLO, -1 if ``qb`` is, 0 on a full tie."""
+    ka, kb = tlo_key(qa, thresholds, order), tlo_key(qb, thresholds, order)
+    return int(ka > kb) - int(ka < kb)
+
+
+def tlo_greedy(qs: list[np.ndarray], thresholds: list[float], order: list[int]) -> int:
+    """The TLO-best action (the first on a full tie)."""
+    best = 0
+    for a in range(1, len(qs)):
+        if tlo_better(qs[a], qs[best], thresholds, order) > 0:
+            best = a
+    return best
+
+
+def tlo_value_iteration(model, states, n_actions: int, thresholds, order, iterations: int = 400) -> dict:
+    """Tabular TLO Q-learning to convergence on a deterministic model (synchronous sweeps, gamma = 1)."""
+    n = len(order)
+    q = {(s, a): np.zeros(n) for s in states for a in range(n_actions)}
+    for _ in range(iterations):
+        new = {}
+        for (s, a), _v in q.items():
+            s2, r, term = model[(s, a)]
+            if term:
+                new[(s, a)] = r.copy()
+            else:
+                nxt = [q[(s2, b)] for b in range(n_actions)]
+                new[(s, a)] = r + nxt[tlo_greedy(nxt, thresholds, order)]
+        done = all(np.allclose(new[k], q[k]) for k in q)
+        q = new
+        if done:
+            break
+    return {s: tlo_greedy([q[(s, a)] for a in range(n_actions)], thresholds, order) for s in states}
+
+
+class VectorRewardReplayBuffer(ReplayBuffer):
+    """SB3's replay buffer plus each transition's vector reward (from ``info['vector_reward']``)."""
+
+    def __init__(self, *args, n_objectives: int = 2, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.vector_rewards = np.zeros((self.buffer_size, self.n_envs, n_objectives), dtype=np.float32)
+
+    def add(self, obs, next_obs, action, reward, done, infos) -> None:
+        pos = self.pos
+        super().add(obs, next_obs, action, reward, done, infos)
+        self.vector_rewards[pos] = np.array([info["vector_reward"] for info in infos])
+
+    def _get_samples(self, batch_inds, env=None):
+        data = super()._get_samples(batch_inds, env)
+        vec = self.to_torch(self.vector_rewards[batch_inds, 0, :])
+        return data._replace(rewards=vec)
+
+
+class TLODDPG(DDPG):
+    """DDPG with a vector critic (one SB3 critic head per objective) and the TLO actor objective."""
+
+    def __init__(self, policy, env, n_objectives: int = 2, primary: int = 0, threshold: float = 0.0,
+                 c: float = 0.01, **kwargs) -> None:
+        self.n_objectives, self.primary, self.threshold, self.c = int(n_objectives), int(primary), float(threshold), c
+        kwargs.setdefault("policy_kwargs", {})
+        kwargs["policy_kwargs"] = dict(kwargs["policy_kwargs"], n_critics=self.n_objectives)
+        kwargs["replay_buffer_class"] = VectorRewardReplayBuffer
+        kwargs["replay_buffer_kwargs"] = {"n_objectives": self.n_objectives}
+        super().__init__(policy, env, **kwargs)
+
+    def train(self, gradient_steps: int, batch_size: int = 100) -> None:
+        self.policy.set_training_mode(True)
+        self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
+        secondary = [i for i in range(self.n_objectives) if i != self.primary]
+        for _ in range(gradient_steps):
+            self._n_updates += 1
+            d = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
+            with th.no_grad():
+                next_q = th.cat(self.critic_target(d.next_observations, self.actor_target(d.next_observations)), dim=1)
+                target = d.rewards + (1 - d.dones) * self.gamma * next_q
+            current = th.cat(self.critic(d.observations, d.actions), dim=1)
+            critic_loss = F.mse_loss(current, target) * self.n_objectives
+            self.critic.optimizer.zero_grad()
+            critic_loss.backward()
+            self.critic.optimizer.step()
+            q = th.cat(self.critic(d.observations, self.actor(d.observations)), dim=1)
+            objective = th.clamp(q[:, self.primary], max=self.threshold) + self.c * q[:, secondary].sum(dim=1)
+            actor_loss = -objective.mean()
+            self.actor.optimizer.zero_grad()
+            actor_loss.backward()
+            self.actor.optimizer.step()
+            polyak_update(self.critic.parameters(), self.critic_target.parameters(), self.tau)
+            polyak_update(self.actor.parameters(), self.actor_target.parameters(), self.tau)
+
+
+class TLO(Method):
+    """TLO on a robot scenario: one vector-critic DDPG policy per threshold, served by ``max w . V``."""
+
+    name = "tlo"
+
+    def __init__(self, cfg, env, seed, library=None) -> None:
+        from gim.morl.methods.scalar_agent import ScalarAgent
+
+        super().__init__(cfg, env, seed, library)
+        sc = cfg.scenario
+        self.primary = int(sc.tlo_objective)
+        self.thresholds = [float(t) for t in sc.tlo_thresholds] or [0.0]
+        self.agent = ScalarAgent(cfg, self.recorder, seed, model_cls=TLODDPG, n_objectives=self.n_objectives,
+                                 primary=self.primary, c=float(cfg.method.c))
+        self.members: dict[int, dict[str, Any]] = {}  # threshold index -> {"value", "params"}
+
+    def n_train_blocks(self) -> int:
+        p = self.cfg.protocol
+        per = int(p.episodes_per_preference) + int(p.eval_episodes)
+        return max(1, int(self.cfg.protocol.train_episodes) // per)
+
+    def _primary_weight(self) -> np.ndarray:
+        w = np.zeros(self.n_objectives)
+        w[self.primary] = 1.0
+        return w
+
+    def train_block(self, block: int):
+        k = block % len(self.thresholds)
+        prev = self.members.get(k)
+        self.agent.model.threshold = self.thresholds[k]
+        self.agent.start(self._primary_weight(), prev["params"] if prev else None, (self.seed, 1, block))
+        records = self.agent.learn(int(self.cfg.protocol.episodes_per_preference))
+        evals = self.agent.evaluate(int(self.cfg.protocol.eval_episodes))
+        v = np.mean([r.vector_return for r in evals], axis=0)
+        self.members[k] = {"value": v.tolist(), "params": self.agent.params()}
+        return self._primary_weight(), records + evals
+
+    def test_block(self, preference, episodes, block):
+        k, m = max(self.members.items(), key=lambda kv: float(np.dot(preference, kv[1]["value"])))
+        self.agent.model.threshold = self.thresholds[k]
+        self.agent.start(np.asarray(preference), m["params"], (self.seed, 2, block))
+        if bool(self.cfg.method.online_learning):
+            return self.agent.learn(int(episodes))
+        return self.agent.evaluate(int(episodes))
+
+    def save(self, folder: Path) -> None:
+        from safetensors.torch import save_file
+
+        folder.mkdir(parents=True, exist_ok=True)
+        tensors = {f"t{k}/{n}": v.contiguous() for k, m in self.members.items() for n, v in m["params"].items()}
+        if tensors:
+            save_file(tensors, str(folder / "policies.safetensors"))
+        (folder / "method.json").write_text(json.dumps({str(k): m["value"] for k, m in self.members.items()}))
+
+    def load(self, folder: Path) -> None:
+        from safetensors.torch import load_file
+
+        values = json.loads((folder / "method.json").read_text())
+        f = folder / "policies.safetensors"
+        tensors = load_file(str(f)) if f.is_file() else {}
+        self.members = {}
+        for k, v in values.items():
+            params = {n.split("/", 1)[1]: t for n, t in tensors.items() if n.split("/", 1)[0] == f"t{k}"}
+            self.members[int(k)] = {"value": v, "params": params}
+
+    def coverage_set(self) -> list[dict[str, Any]]:
+        return [
+            {
+                "name": f"tau={self.thresholds[k]:g}",
+                "params": {n: v for n, v in m["params"].items() if n.startswith("actor.")},
+                "meta": {"region": [self.primary, self.thresholds[k]], "threshold": self.thresholds[k],
+                         "value": m["value"]},
+            }
+            for k, m in sorted(self.members.items())
+        ]
+
+    def close(self) -> None:
+        self.agent.close()
