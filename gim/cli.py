@@ -167,12 +167,53 @@ def morl_run(overrides: Overrides = None, multirun: Multirun = False) -> None:
 
 @app.command("report")
 def report(
-    compare: Annotated[
-        str, typer.Option("--compare", help="methods to compare with GIM-MORL")
-    ] = "ols,tlo,im-morl",
+    compare: Annotated[str, typer.Option("--compare", help="methods to compare with GIM-MORL")] = "ols,tlo,im-morl",
+    runs: Annotated[Path | None, typer.Option("--runs", help="records folder (default: runs_dir)")] = None,
+    experiment: Annotated[str | None, typer.Option("--experiment", help="read the records from MLflow")] = None,
+    out: Annotated[Path | None, typer.Option("--out", help="report folder (default: <runs>/report)")] = None,
+    seeds: Annotated[str | None, typer.Option("--seeds", help="expected seeds, e.g. 0-5 (default: those found)")] = None,
+    overrides: Overrides = None,
 ) -> None:
-    """Statistics, figures and the HTML/Markdown report."""
-    _not_built("gim report")
+    """Statistics, figures and the HTML/Markdown report: the paper's results section for these runs."""
+    import tempfile
+
+    from gim.config import compose
+    from gim.evaluation.report import build_report, load_records, method_key, records_from_mlflow, write_report
+
+    methods = [method_key(m) for m in compare.split(",") if m.strip()]
+    cfg = compose(list(overrides or []))
+    references = {s: list(compose([f"scenario={s}"]).scenario.hv_reference) for s in ("sar", "ts", "rg")}
+    expected = None
+    if seeds:
+        try:
+            a, _, b = seeds.partition("-")
+            expected = list(range(int(a), int(b or a) + 1))
+        except ValueError as exc:
+            raise UserError(f"bad --seeds '{seeds}'; write a range like 0-5") from exc
+    if experiment:
+        source = records_from_mlflow(experiment, cfg.runs_dir, Path(tempfile.mkdtemp(prefix="gim-records-")))
+    else:
+        source = runs or Path(cfg.runs_dir)
+    records = load_records(source)
+    md, figs, result = build_report(records, methods, references, expected)
+    target = out or (Path(cfg.runs_dir) / "report")
+    html, mdfile = write_report(md, figs, target)
+    _log_report(cfg, target)
+    typer.echo(f"wrote {html} and {mdfile}")
+    for m in result["missing"]:
+        typer.echo(f"  missing: {m}")
+    for c in result["claims"]:
+        typer.echo(f"  {'reproduced' if c['verdict'] else 'not reproduced'}: {c['claim']} ({c['measured']})")
+
+
+def _log_report(cfg, folder: Path) -> None:
+    import mlflow
+
+    from gim.tracking import ensure_experiment
+
+    exp = ensure_experiment(cfg.experiment, cfg.runs_dir)
+    with mlflow.start_run(experiment_id=exp, run_name="report", tags={"phase": "report"}):
+        mlflow.log_artifacts(str(folder), artifact_path="report")
 
 
 # -- bench ---------------------------------------------------------------------

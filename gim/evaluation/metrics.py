@@ -32,3 +32,44 @@ def sum_of_median_rewards(medians: list[float] | np.ndarray) -> float:
 def median_per_preference(scalarised: list[list[float]]) -> np.ndarray:
     """The median of each preference's scalarised test-episode returns."""
     return np.array([float(np.median(r)) for r in scalarised])
+
+
+def nondominated(points: np.ndarray) -> np.ndarray:
+    """The non-dominated rows of ``points`` (every objective maximised)."""
+    import moocore
+
+    pts = np.atleast_2d(np.asarray(points, dtype=np.float64))
+    if pts.size == 0:
+        return pts.reshape(0, pts.shape[-1] if pts.ndim == 2 else 0)
+    return pts[moocore.is_nondominated(pts, maximise=True)]
+
+
+def hypervolume(points: np.ndarray, reference: np.ndarray) -> float:
+    """Hypervolume (every objective maximised) of ``points`` against ``reference``, with moocore.
+
+    Points that do not strictly dominate the reference point add nothing.
+    """
+    import moocore
+
+    pts = np.atleast_2d(np.asarray(points, dtype=np.float64))
+    ref = np.asarray(reference, dtype=np.float64)
+    if pts.size == 0:
+        return 0.0
+    pts = pts[np.all(pts > ref, axis=1)]
+    if len(pts) == 0:
+        return 0.0
+    return float(moocore.hypervolume(pts, ref=ref, maximise=True))
+
+
+def normalised_hypervolumes(points_by_run: dict, reference: np.ndarray) -> dict:
+    """Each run's hypervolume over that of the union of all runs' points (same scenario and group).
+
+    ``points_by_run`` maps a run key (e.g. (method, seed)) to its points: the
+    ten preferences' mean vector returns.  Each run's points are reduced to
+    their non-dominated set first.
+    """
+    union = np.vstack([np.atleast_2d(p) for p in points_by_run.values()])
+    total = hypervolume(nondominated(union), reference)
+    if total <= 0:
+        return {k: 0.0 for k in points_by_run}
+    return {k: hypervolume(nondominated(p), reference) / total for k, p in points_by_run.items()}
