@@ -29,7 +29,7 @@ bench: install
 	$(BIN)/gim bench env budget=$(BUDGET)
 
 reproduce: install
-	$(BIN)/gim skills train budget=$(BUDGET)
+	$(BIN)/gim reproduce budget=$(BUDGET)
 
 lint: install
 	$(BIN)/ruff check gim tests

@@ -216,6 +216,22 @@ def _log_report(cfg, folder: Path) -> None:
         mlflow.log_artifacts(str(folder), artifact_path="report")
 
 
+@app.command("reproduce")
+def reproduce_cmd(
+    overrides: Overrides = None,
+    launcher: Annotated[str, typer.Option("--launcher", help="Hydra launcher: joblib, submitit_local, ...")] = "joblib",
+) -> None:
+    """The whole paper: skills (GIME, random), every method x scenario x group x seed, then the report."""
+    from gim.reproduce import reproduce
+
+    overrides = list(overrides or [])
+    reproduce(overrides, launcher)
+    runs = next((o.split("=", 1)[1] for o in overrides if o.startswith("runs_dir=")), None)
+    n = int(__import__("gim.config", fromlist=["compose"]).compose(overrides).budget.seeds)
+    report(compare="ols,tlo,im-morl", runs=Path(runs) if runs else None, experiment=None, out=None,
+           seeds=f"0-{n - 1}", overrides=[o for o in overrides if o.startswith("runs_dir=")])
+
+
 # -- bench ---------------------------------------------------------------------
 @bench_app.callback()
 def bench_all(ctx: typer.Context) -> None:

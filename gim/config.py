@@ -139,6 +139,7 @@ class EnvConfig:
 class BudgetConfig:
     name: str = "smoke"
     bench_steps: int = 2000  # env steps per benchmark measurement
+    seeds: int = 2  # runs per method, scenario and group in `gim reproduce` (seeds 0 .. n-1)
 
 
 @dataclass

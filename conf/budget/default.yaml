@@ -3,10 +3,11 @@
 budget:
   name: default
   bench_steps: 2000
+  seeds: 6       # the fewest with which a paired two-sided Wilcoxon test can reach p < 0.05
 skill_learning:
   cycles: 20
   episodes_per_cycle: 10
-  eval_episodes: 3
+  eval_episodes: 2
   last_cycles: 10
   ddpg:
     buffer_size: 30000

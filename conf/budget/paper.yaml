@@ -3,6 +3,7 @@
 budget:
   name: paper
   bench_steps: 5000
+  seeds: 15
 skill_learning:
   cycles: 100
   episodes_per_cycle: 2500

@@ -3,6 +3,7 @@
 budget:
   name: smoke
   bench_steps: 300
+  seeds: 2
 skill_learning:
   cycles: 3
   episodes_per_cycle: 1

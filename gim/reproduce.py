@@ -1,0 +1,63 @@
+"""`gim reproduce` / `make reproduce`: the whole paper at a budget, resumable, on Hydra's launchers.
+
+1. phase 1: ``gim skills train -m seed=0..n-1 sampler=gime,random``;
+2. phase 2: ``gim morl run -m`` over every method x scenario x group x seed,
+   GIM-MORL using the GIME library of the same seed;
+3. ``gim report`` over everything.
+
+Each stage is one Hydra multirun (``hydra/launcher=joblib`` by default: one
+local process per core, one torch thread each; ``submitit_slurm`` for a
+cluster).  Finished runs are skipped, so running it again continues.  Each
+finished job prints one line with the overall count.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from omegaconf import DictConfig
+
+from gim.config import compose
+from gim.launch import run_sweep
+
+METHODS = ("gim_morl", "im_morl", "ols", "tlo")
+SCENARIOS = ("sar", "ts", "rg")
+
+
+def _count(pattern: str, runs_dir: str) -> int:
+    return len(list(Path(runs_dir).glob(pattern)))
+
+
+def skills_job(cfg: DictConfig) -> dict:
+    from gim.skills.trainer import train_skills
+
+    out = train_skills(cfg, progress=False)
+    n = _count("skills/*/seed*/metrics.json", cfg.runs_dir)
+    total = 2 * int(cfg.budget.seeds)
+    print(f"[reproduce] phase 1: {n} of {total} skill runs finished", file=sys.stderr)
+    return out
+
+
+def morl_job(cfg: DictConfig) -> dict:
+    from gim.morl.protocol import run_protocol
+
+    out = run_protocol(cfg, progress=False)
+    n = _count("morl/*/*/*/seed*/summary.json", cfg.runs_dir)
+    total = len(METHODS) * len(SCENARIOS) * 2 * int(cfg.budget.seeds)
+    print(f"[reproduce] phase 2: {n} of {total} method runs finished", file=sys.stderr)
+    return out
+
+
+def reproduce(overrides: list[str], launcher: str = "joblib") -> None:
+    """Run every stage; ``overrides`` apply to all of them (e.g. budget=default)."""
+    cfg = compose(overrides)
+    n = int(cfg.budget.seeds)
+    seeds = ",".join(str(s) for s in range(n))
+    common = [*overrides, f"hydra/launcher={launcher}"]
+    print(f"[reproduce] budget {cfg.budget.name}: {n} seeds; phase 1 = {2 * n} runs, "
+          f"phase 2 = {len(METHODS) * len(SCENARIOS) * 2 * n} runs", file=sys.stderr)
+    run_sweep(skills_job, [*common, f"seed={seeds}", "sampler=gime,random"], "reproduce-skills")
+    library = "skills=" + "${runs_dir}/skills/gime/seed${seed}/library"
+    run_sweep(morl_job, [*common, f"seed={seeds}", f"method={','.join(METHODS)}",
+                         f"scenario={','.join(SCENARIOS)}", "stationary=true,false", library], "reproduce-morl")
