@@ -26,7 +26,7 @@ test: install
 	$(BIN)/python -m pytest
 
 bench: install
-	$(BIN)/gim bench env budget=$(BUDGET)
+	$(BIN)/gim bench
 
 reproduce: install
 	$(BIN)/gim reproduce budget=$(BUDGET)

@@ -65,3 +65,66 @@ def bench_env(overrides: list[str], scenarios: tuple[str, ...] = ("arena", "sar"
         )
         out[name] = row
     return out
+
+
+def bench_skills(overrides: list[str], episodes: int = 4) -> dict:
+    """Skill-training env steps/s (DDPG updates included): the learning cycle's against plain SB3 DDPG."""
+    import torch
+    from stable_baselines3 import DDPG
+    from stable_baselines3.common.noise import OrnsteinUhlenbeckActionNoise
+
+    from gim.skills.env import SkillEnv
+    from gim.skills.trainer import SkillTrainer
+
+    torch.set_num_threads(1)
+    cfg = compose([*overrides, "skill_learning.ddpg.learning_starts=150"])
+    steps = episodes * int(cfg.env.sim.episode_steps)
+    trainer = SkillTrainer(cfg)
+    trainer.practise(0, 0)  # warm-up: fills past learning_starts
+    start = time.perf_counter()
+    for c in range(1, 1 + max(1, episodes // int(cfg.skill_learning.episodes_per_cycle))):
+        trainer.practise(c, 0)
+    ours_steps = max(1, episodes // int(cfg.skill_learning.episodes_per_cycle)) * int(
+        cfg.skill_learning.episodes_per_cycle
+    ) * int(cfg.env.sim.episode_steps)
+    ours = ours_steps / (time.perf_counter() - start)
+    trainer.close()
+    d = cfg.skill_learning.ddpg
+    env = SkillEnv("move_forward")
+    plain = DDPG("MlpPolicy", env, learning_rate=float(d.learning_rate), buffer_size=int(d.buffer_size),
+                 learning_starts=150, batch_size=int(d.batch_size), policy_kwargs={"net_arch": list(d.net_arch)},
+                 action_noise=OrnsteinUhlenbeckActionNoise(np.zeros(4), 0.2 * np.ones(4)), seed=0, device="cpu")
+    plain.learn(int(cfg.env.sim.episode_steps))
+    start = time.perf_counter()
+    plain.learn(steps, reset_num_timesteps=False)
+    base = steps / (time.perf_counter() - start)
+    env.close()
+    return {"learning_cycle_steps_per_s": round(ours, 1), "plain_sb3_ddpg_steps_per_s": round(base, 1),
+            "ratio": round(ours / base, 3)}
+
+
+def bench_morl(overrides: list[str], blocks: int = 2) -> dict:
+    """Training throughput (env steps/s, updates included) of GIM-MORL and IM-MORL on TS."""
+    import torch
+
+    from gim.envs import make_env
+    from gim.morl.methods import method_class
+    from gim.morl.protocol import resolve_library
+
+    torch.set_num_threads(1)
+    out = {}
+    for name in ("gim_morl", "im_morl"):
+        cfg = compose([*overrides, f"method={name}", "scenario=ts", "protocol.episodes_per_preference=2"])
+        env = make_env(cfg)
+        library = resolve_library(cfg) if name == "gim_morl" else None
+        method = method_class(name)(cfg, env, 0, library)
+        method.train_block(0)  # warm-up
+        start = time.perf_counter()
+        n = 0
+        for b in range(1, 1 + blocks):
+            _, records = method.train_block(b)
+            n += sum(r.length for r in records)
+        out[f"{name}_steps_per_s"] = round(n / (time.perf_counter() - start), 1)
+        method.close()
+    out["gim_over_im"] = round(out["gim_morl_steps_per_s"] / out["im_morl_steps_per_s"], 2)
+    return out

@@ -28,10 +28,6 @@ app.add_typer(bench_app, name="bench")
 Overrides = Annotated[list[str] | None, typer.Argument(help="Hydra overrides, key=value")]
 
 
-def _not_built(what: str) -> None:
-    raise UserError(f"'{what}' is not built yet in this version of gim-morl (see README: status)")
-
-
 # -- envs ----------------------------------------------------------------------
 @envs_app.command("list")
 def envs_list() -> None:
@@ -171,7 +167,7 @@ def report(
     runs: Annotated[Path | None, typer.Option("--runs", help="records folder (default: runs_dir)")] = None,
     experiment: Annotated[str | None, typer.Option("--experiment", help="read the records from MLflow")] = None,
     out: Annotated[Path | None, typer.Option("--out", help="report folder (default: <runs>/report)")] = None,
-    seeds: Annotated[str | None, typer.Option("--seeds", help="expected seeds, e.g. 0-5 (default: those found)")] = None,
+    seeds: Annotated[str | None, typer.Option("--seeds", help="expected seeds, e.g. 0-5 (default: found)")] = None,
     overrides: Overrides = None,
 ) -> None:
     """Statistics, figures and the HTML/Markdown report: the paper's results section for these runs."""
@@ -237,7 +233,16 @@ def reproduce_cmd(
 def bench_all(ctx: typer.Context) -> None:
     """Run every benchmark when no sub-command is given."""
     if ctx.invoked_subcommand is None:
-        bench_env(["budget=default"])
+        from gim.bench import bench_env as env_run
+        from gim.bench import bench_morl as morl_run
+        from gim.bench import bench_skills as skills_run
+
+        result = {"env": env_run(["budget=default"]), "skills": skills_run([])}
+        try:
+            result["morl"] = morl_run([])
+        except UserError as exc:
+            result["morl"] = {"skipped": str(exc)}
+        typer.echo(json.dumps(result, indent=2))
 
 
 @bench_app.command("env")
@@ -246,6 +251,22 @@ def bench_env(overrides: Overrides = None) -> None:
     from gim.bench import bench_env as run
 
     typer.echo(json.dumps({"env": run(list(overrides or []))}, indent=2))
+
+
+@bench_app.command("skills")
+def bench_skills(overrides: Overrides = None) -> None:
+    """Skill-training throughput: the learning cycle against plain SB3 DDPG, as JSON."""
+    from gim.bench import bench_skills as run
+
+    typer.echo(json.dumps({"skills": run(list(overrides or []))}, indent=2))
+
+
+@bench_app.command("morl")
+def bench_morl(overrides: Overrides = None) -> None:
+    """Training throughput of GIM-MORL and IM-MORL (needs a skill library), as JSON."""
+    from gim.bench import bench_morl as run
+
+    typer.echo(json.dumps({"morl": run(list(overrides or []))}, indent=2))
 
 
 def main() -> None:

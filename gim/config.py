@@ -301,11 +301,20 @@ class TLOConfig(MethodConfig):
     ddpg: DDPGConfig = field(default_factory=lambda: DDPGConfig(learning_starts=100, buffer_size=20_000))
 
 
+@dataclass
+class RandomSkillsConfig(MethodConfig):
+    """A sanity baseline (not the paper's): uniformly random skill choices, no learning."""
+
+    name: str = "random_skills"
+    skill_steps: int = 5
+
+
 METHOD_SCHEMAS: dict[str, type[MethodConfig]] = {
     "gim_morl": GIMMORLConfig,
     "im_morl": IMMORLConfig,
     "ols": OLSConfig,
     "tlo": TLOConfig,
+    "random_skills": RandomSkillsConfig,
 }
 
 

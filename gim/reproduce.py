@@ -22,7 +22,7 @@ from gim.config import compose
 from gim.launch import run_sweep
 
 METHODS = ("gim_morl", "im_morl", "ols", "tlo")
-SCENARIOS = ("sar", "ts", "rg")
+SCENARIOS = ("ts", "sar", "rg")  # the sweep's order: a partial run has whole (scenario, group) blocks
 
 
 def _count(pattern: str, runs_dir: str) -> int:
@@ -59,5 +59,6 @@ def reproduce(overrides: list[str], launcher: str = "joblib") -> None:
           f"phase 2 = {len(METHODS) * len(SCENARIOS) * 2 * n} runs", file=sys.stderr)
     run_sweep(skills_job, [*common, f"seed={seeds}", "sampler=gime,random"], "reproduce-skills")
     library = "skills=" + "${runs_dir}/skills/gime/seed${seed}/library"
-    run_sweep(morl_job, [*common, f"seed={seeds}", f"method={','.join(METHODS)}",
-                         f"scenario={','.join(SCENARIOS)}", "stationary=true,false", library], "reproduce-morl")
+    # Hydra sweeps the first override outermost: every seed of one (scenario, group, method) comes together
+    run_sweep(morl_job, [*common, f"scenario={','.join(SCENARIOS)}", "stationary=true,false",
+                         f"method={','.join(METHODS)}", f"seed={seeds}", library], "reproduce-morl")

@@ -51,7 +51,7 @@ def _hull_vertices(front):
     """Points of the convex coverage set that are vertices (not on an edge between two others)."""
     pts = sorted(front, key=lambda p: p[0])
     out = []
-    for i, p in enumerate(pts):
+    for p in pts:
         inner = any(
             (a[0] < p[0] < b[0]) and np.isclose(np.cross(b - a, p - a), 0.0)
             for a in pts for b in pts

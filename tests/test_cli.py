@@ -67,9 +67,13 @@ def test_envs_show_writes_two_pictures_and_prints_sensors(monkeypatch, capsys, t
     assert len(sensor_line.split()) == 16
 
 
-def test_unbuilt_commands_say_so_with_exit_code_2(monkeypatch, capsys):
-    code, _, err = run(monkeypatch, capsys, "morl", "run", "scenario=ts")
-    assert code == 2 and "not built yet" in err
+def test_gim_morl_run_without_a_library_says_how_to_make_one(monkeypatch, capsys, tmp_path):
+    code, out, err = run(monkeypatch, capsys, "morl", "run", "scenario=ts", f"runs_dir={tmp_path}/r")
+    assert code == 2 and out == ""
+    assert err.strip() == (
+        f"gim: error: no skill library under {tmp_path}/r/skills; make one with 'gim skills train' or pass skills=PATH"
+    )
+    assert not (tmp_path / "r").exists()
 
 
 def test_compose_applies_overrides_into_the_schema():

@@ -161,7 +161,7 @@ def test_the_test_schedule_is_the_paper_table_in_order():
 @pytest.mark.parametrize(
     "override, message",
     [
-        ("method=nsga", "gim: error: unknown method 'nsga'; valid choices: gim_morl, im_morl, ols, tlo"),
+        ("method=nsga", "gim: error: unknown method 'nsga'; valid choices: gim_morl, im_morl, ols, random_skills, tlo"),
         (
             "protocol.test_preferences=[[0.5,0.6]]",
             "gim: error: test preference 1 [0.5, 0.6] must be non-negative and sum to 1 (sums to 1.1)",
@@ -277,3 +277,38 @@ def test_a_new_preference_in_the_outgoing_policys_region_keeps_that_policy():
     store = PolicyStore(2)
     out = _pi(1, [3, 3])
     assert bootstrap(store, [0.6, 0.4], [0.5, 0.5], out) is out
+
+
+def test_a_submitit_local_sweep_records_both_runs(tmp_path):
+    import mlflow
+
+    uri = f"sqlite:///{tmp_path}/mlflow.db"
+    out = subprocess.run(
+        [sys.executable, "-m", "gim.cli", "morl", "run", "-m", "seed=0,1", "method=im_morl", "scenario=rg",
+         "hydra/launcher=submitit_local", f"runs_dir={tmp_path}"],
+        capture_output=True, text=True, env=dict(os.environ, MLFLOW_TRACKING_URI=uri), timeout=400,
+    )
+    assert out.returncode == 0, out.stderr
+    for seed in (0, 1):
+        assert (tmp_path / "morl" / "rg" / "stationary" / "im_morl" / f"seed{seed}" / "summary.json").is_file()
+    mlflow.set_tracking_uri(uri)
+    children = [r for r in mlflow.search_runs(experiment_names=["gim-morl"], output_format="list")
+                if "mlflow.parentRunId" in r.data.tags]
+    assert sorted(c.data.params["seed"] for c in children) == ["0", "1"]
+
+
+def test_the_shipped_cluster_launcher_is_submitit_slurm():
+    from hydra import compose as hydra_compose
+    from hydra import initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+
+    from gim.config import config_dir, register_configs
+
+    register_configs()
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(config_dir()), version_base="1.3"):
+        cfg = hydra_compose("config", overrides=["hydra/launcher=cluster"], return_hydra_config=True)
+    GlobalHydra.instance().clear()
+    launcher = cfg.hydra.launcher
+    assert launcher._target_.endswith("SlurmLauncher")
+    assert launcher.cpus_per_task == 1 and launcher.timeout_min == 240

@@ -67,8 +67,8 @@ def load_records(runs: Path) -> Records:
         sampler, seed = f.parent.parent.name, int(f.parent.name[4:])
         for skill in SKILL_NAMES:
             try:
-                rows.append({"sampler": sampler, "seed": seed, "skill": skill,
-                             "success": float(data["success"][skill]), "exploration": float(data["exploration"][skill])})
+                rows.append({"sampler": sampler, "seed": seed, "skill": skill, "success": float(data["success"][skill]),
+                             "exploration": float(data["exploration"][skill])})
             except (KeyError, TypeError, ValueError) as exc:
                 raise UserError(f"unreadable record {f}: missing {exc}") from exc
     morl = []
@@ -126,7 +126,7 @@ def add_hypervolume(df: pd.DataFrame, references: dict[str, list[float]]) -> pd.
     """Normalised hypervolume per run, against the union of all methods' points per scenario and group."""
     df = df.copy()
     df["hv"] = np.nan
-    for (scen, group), part in df.groupby(["scenario", "group"]):
+    for (scen, _group), part in df.groupby(["scenario", "group"]):
         ref = np.asarray(references[scen], dtype=float)
         hv = normalised_hypervolumes({i: row.points for i, row in part.iterrows()}, ref)
         for i, v in hv.items():
@@ -204,8 +204,7 @@ def hypervolume_figure(df: pd.DataFrame, group: str, methods: list[str]) -> byte
         data = [df[(df.method == m) & (df.scenario == s) & (df.group == group)].hv.dropna().values for s in SCENARIOS]
         pos = np.arange(len(SCENARIOS)) + (k - (len(methods) - 1) / 2) * width
         ax.boxplot([d if len(d) else [np.nan] for d in data], positions=pos, widths=width * 0.9)
-        ax.plot([], [], label=LABEL[m])
-        for p, d in zip(pos, data, strict=True):
+        for p in pos:
             ax.annotate(LABEL[m], (p, 1.02), rotation=90, fontsize=6, ha="center", annotation_clip=False)
     ax.set_xticks(np.arange(len(SCENARIOS)), [s.upper() for s in SCENARIOS])
     ax.set_ylabel("normalised hypervolume")
@@ -259,8 +258,10 @@ def build_report(records: Records, compare: list[str], references: dict[str, lis
                 missing.append(f"phase 1: no runs of the {s} sampler")
         figs["skills_success"] = skill_boxplots(sk, "success", "Skill success ratio (last cycles), over runs")
         figs["skills_exploration"] = skill_boxplots(sk, "exploration", "Skill exploration ratio, over runs")
-        md += ["![skill success](figures/skills_success.png)", "", "![skill exploration](figures/skills_exploration.png)",
-               "", "| skill | GIME success | random success | p (Wilcoxon, paired by seed) | GIME explored | random explored |",
+        md += ["![skill success](figures/skills_success.png)", "",
+               "![skill exploration](figures/skills_exploration.png)", "",
+               "| skill | GIME success | random success | p (Wilcoxon, paired by seed) | GIME explored "
+               "| random explored |",
                "| --- | --- | --- | --- | --- | --- |"]
         diffs = {}
         for skill in SKILL_NAMES:
@@ -366,8 +367,8 @@ def _phase2_claims(df, stats, methods) -> list[dict]:
         claims.append({"claim": "stationary: OLS and TLO achieve the highest sum of median rewards",
                        "measured": "; ".join(tops), "verdict": ok})
     if {OURS, "im_morl"} <= has:
-        wins = [scen.upper() for scen in SCENARIOS
-                if _mean(df, OURS, scen, "stationary", "sum_median") > _mean(df, "im_morl", scen, "stationary", "sum_median")]
+        wins = [s.upper() for s in SCENARIOS
+                if _mean(df, OURS, s, "stationary", "sum_median") > _mean(df, "im_morl", s, "stationary", "sum_median")]
         claims.append({"claim": "stationary: GIM-MORL above IM-MORL",
                        "measured": f"GIM-MORL higher on {', '.join(wins) or 'no scenario'}", "verdict": len(wins) == 3})
     hv_gains = []
@@ -390,7 +391,8 @@ def _phase2_claims(df, stats, methods) -> list[dict]:
         sig = all(s for _, s in hv_gains)
         claims.append({"claim": f"non-stationary: GIM-MORL significantly best on hypervolume, by {PAPER_HV_GAIN:.0f} % "
                                 "on average over the scenarios",
-                       "measured": f"{g:.1f} % on average; significant in every scenario: {sig}", "verdict": sig and g > 0})
+                       "measured": f"{g:.1f} % on average; significant in every scenario: {sig}",
+                       "verdict": sig and g > 0})
     return claims
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from gim.errors import UserError
 
-METHODS = ("gim_morl", "im_morl", "ols", "tlo")
+METHODS = ("gim_morl", "im_morl", "ols", "tlo", "random_skills")
 
 
 def method_class(name: str):
@@ -25,4 +25,8 @@ def method_class(name: str):
         from gim.morl.methods.tlo import TLO
 
         return TLO
+    if name == "random_skills":
+        from gim.morl.methods.random_skills import RandomSkills
+
+        return RandomSkills
     raise UserError(f"unknown method '{name}'; valid choices: {', '.join(METHODS)}")
