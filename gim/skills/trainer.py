@@ -26,6 +26,7 @@ import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf
 
+from gim.ddpg import make_ddpg
 from gim.errors import UserError
 from gim.evaluation.metrics import exploration_ratio, success_ratio_last_cycles
 from gim.skills.env import SkillEnv
@@ -65,7 +66,6 @@ class SkillTrainer:
 
     def __init__(self, cfg: DictConfig) -> None:
         from stable_baselines3 import DDPG
-        from stable_baselines3.common.noise import OrnsteinUhlenbeckActionNoise
 
         validate(cfg)
         torch.set_num_threads(1)
@@ -80,29 +80,7 @@ class SkillTrainer:
         self.eval_env = SkillEnv(SKILLS[0], env_cfg, tau)
         self.episode_steps = int(cfg.env.sim.episode_steps)
         self._ddpg = DDPG
-        self.models = []
-        for k, env in enumerate(self.envs):
-            noise = OrnsteinUhlenbeckActionNoise(
-                mean=np.zeros(4), sigma=float(d.ou_sigma) * np.ones(4), theta=float(d.ou_theta)
-            )
-            self.models.append(
-                DDPG(
-                    "MlpPolicy",
-                    env,
-                    learning_rate=float(d.learning_rate),
-                    buffer_size=int(d.buffer_size),
-                    learning_starts=int(d.learning_starts),
-                    batch_size=int(d.batch_size),
-                    tau=float(d.tau),
-                    gamma=float(d.gamma),
-                    train_freq=int(d.train_freq),
-                    gradient_steps=int(d.gradient_steps),
-                    action_noise=noise,
-                    policy_kwargs={"net_arch": list(d.net_arch)},
-                    seed=stream_seed(self.seed, k, 11),
-                    device="cpu",
-                )
-            )
+        self.models = [make_ddpg(DDPG, env, d, stream_seed(self.seed, k, 11)) for k, env in enumerate(self.envs)]
         sp = OmegaConf.to_container(cfg.sampler)
         name = sp.pop("name")
         self.sampler = make_sampler(name, len(SKILLS), stream_seed(self.seed, 12), **sp)

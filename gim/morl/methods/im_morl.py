@@ -17,6 +17,7 @@ import numpy as np
 import torch
 from safetensors.torch import load_file, save_file
 
+from gim.ddpg import make_ddpg
 from gim.envs.wrappers import LinearScalarisation
 from gim.morl.explorer import PreferenceExplorer
 from gim.morl.methods.base import EpisodeRecord, Method
@@ -57,31 +58,8 @@ class IMMORL(Method):
         return DDPG, {}
 
     def make_model(self):
-        from stable_baselines3.common.noise import OrnsteinUhlenbeckActionNoise
-
-        d = self.cfg.method.ddpg
         cls, extra = self.optimiser_class()
-        n_act = self.env.action_space.shape[0]
-        noise = OrnsteinUhlenbeckActionNoise(
-            mean=np.zeros(n_act), sigma=float(d.ou_sigma) * np.ones(n_act), theta=float(d.ou_theta)
-        )
-        return cls(
-            "MlpPolicy",
-            self.env,
-            learning_rate=float(d.learning_rate),
-            buffer_size=int(d.buffer_size),
-            learning_starts=int(d.learning_starts),
-            batch_size=int(d.batch_size),
-            tau=float(d.tau),
-            gamma=float(d.gamma),
-            train_freq=int(d.train_freq),
-            gradient_steps=int(d.gradient_steps),
-            action_noise=noise,
-            policy_kwargs={"net_arch": list(d.net_arch)},
-            seed=stream_seed(self.seed, 22),
-            device="cpu",
-            **extra,
-        )
+        return make_ddpg(cls, self.env, self.cfg.method.ddpg, stream_seed(self.seed, 22), **extra)
 
     def set_preference(self, preference: np.ndarray) -> None:
         self.env.preference = np.asarray(preference, dtype=np.float64)
