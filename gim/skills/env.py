@@ -13,7 +13,6 @@ import numpy as np
 from gim.config import EnvConfig
 from gim.envs.robot import BODY_LENGTH
 from gim.envs.scenarios import ArenaEnv
-from gim.envs.sensors import N_SENSORS
 from gim.skills.rewards import TAU, Skill, SkillInput, skill_by_name
 
 ROBOT_RADIUS = 0.3  # m, the body's half diagonal
@@ -120,4 +119,4 @@ class SkillEnv(gym.Env):
         self.arena.close()
 
 
-__all__ = ["N_SENSORS", "SkillEnv", "facing_obstacle_pose", "view_side"]
+__all__ = ["SkillEnv", "facing_obstacle_pose", "view_side"]

@@ -21,7 +21,7 @@ from gim.ddpg import make_ddpg
 from gim.envs.wrappers import LinearScalarisation
 from gim.morl.explorer import PreferenceExplorer
 from gim.morl.methods.base import EpisodeRecord, Method
-from gim.morl.rfpb import PolicyStore, Steppingstone, bootstrap, fuzzy_membership, region_name
+from gim.morl.rfpb import PolicyStore, Steppingstone, bootstrap, region_name
 from gim.skills.samplers import GimeParams
 from gim.skills.trainer import stream_seed
 
@@ -163,9 +163,6 @@ class IMMORL(Method):
             actor = {k: v for k, v in s.params.items() if k.startswith("actor.")}
             out.append({"name": region_name(g), "params": actor, "meta": {"region": list(g), "beta": s.beta}})
         return out
-
-    def region_of(self, preference) -> str:
-        return region_name(fuzzy_membership(preference))
 
     def close(self) -> None:
         self.env.close()
