@@ -12,10 +12,10 @@ skill_learning:
   ddpg:
     buffer_size: 30000
 protocol:
-  train_episodes: 60
-  test_episodes: 5
-  episodes_per_preference: 5
+  train_episodes: 90
+  test_episodes: 3
+  episodes_per_preference: 15   # long enough blocks for the (fresh) replay buffer to teach something
   eval_episodes: 2
 env:
   nonstationary:
-    every_episodes: 10   # scaled with the episodes: 11 moves in 110 episodes (paper: 50 in 5000)
+    every_episodes: 10   # scaled with the episodes: 11 moves in 120 episodes (paper: 49 in 5000)
