@@ -312,3 +312,15 @@ def test_the_shipped_cluster_launcher_is_submitit_slurm():
     launcher = cfg.hydra.launcher
     assert launcher._target_.endswith("SlurmLauncher")
     assert launcher.cpus_per_task == 1 and launcher.timeout_min == 240
+
+
+def test_random_skill_picking_trains_nothing_and_serves_every_preference(tmp_path, monkeypatch):
+    import pandas as pd
+
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path}/mlflow.db")
+    constant_library(tmp_path)
+    s = run_protocol(compose(["method=random_skills", f"skills={tmp_path / 'lib'}", f"runs_dir={tmp_path}"]),
+                     progress=False)
+    df = pd.read_csv(tmp_path / "morl" / "ts" / "stationary" / "random_skills" / "seed0" / "episodes.csv")
+    assert (df.phase == "train").sum() == 0 and (df.phase == "test").sum() == 10
+    assert s["sum_of_median_rewards"] == pytest.approx(df.scalarised.sum())  # one episode per preference
