@@ -182,10 +182,9 @@ class RandomSamplerConfig(SamplerConfig):
 
 
 @dataclass
-class GimeSamplerConfig(SamplerConfig):
-    """GIME: the paper's predictor table, plus the Q-learner's (project) settings."""
+class CompetenceProgressConfig:
+    """GIME's machinery (predictor + Q-learner on its learning progress), shared by the preference explorer."""
 
-    name: str = "gime"
     lr: float = 0.085
     dropout: float = 0.35
     epochs: int = 5
@@ -194,6 +193,13 @@ class GimeSamplerConfig(SamplerConfig):
     q_gamma: float = 0.5
     epsilon: float = 0.1
     q_init: float = 0.5
+
+
+@dataclass
+class GimeSamplerConfig(CompetenceProgressConfig, SamplerConfig):
+    """GIME: the paper's predictor table, plus the Q-learner's (project) settings."""
+
+    name: str = "gime"
 
 
 PAPER_TEST_PREFERENCES = [
@@ -214,18 +220,10 @@ class ProtocolConfig:
 
 
 @dataclass
-class ExplorerConfig:
+class ExplorerConfig(CompetenceProgressConfig):
     """The IM preference explorer: GIME's predictor and Q-learner over preferences."""
 
     step: float = 0.1  # candidate w1 in {0, 0.1, ..., 1}
-    lr: float = 0.085
-    dropout: float = 0.35
-    epochs: int = 5
-    bins: int = 10
-    q_alpha: float = 0.3
-    q_gamma: float = 0.5
-    epsilon: float = 0.1
-    q_init: float = 0.5
 
 
 @dataclass
