@@ -60,9 +60,7 @@ def bench_env(overrides: list[str], scenarios: tuple[str, ...] = ("arena", "sar"
         row["camera_raycast_over_tiny"] = round(
             row["raycast_compact_camera_frames_per_s"] / row["tiny_camera_frames_per_s"], 2
         )
-        row["image_over_compact"] = round(
-            row["raycast_image_steps_per_s"] / row["raycast_compact_steps_per_s"], 3
-        )
+        row["image_over_compact"] = round(row["raycast_image_steps_per_s"] / row["raycast_compact_steps_per_s"], 3)
         out[name] = row
     return out
 
@@ -84,23 +82,37 @@ def bench_skills(overrides: list[str], episodes: int = 4) -> dict:
     start = time.perf_counter()
     for c in range(1, 1 + max(1, episodes // int(cfg.skill_learning.episodes_per_cycle))):
         trainer.practise(c, 0)
-    ours_steps = max(1, episodes // int(cfg.skill_learning.episodes_per_cycle)) * int(
-        cfg.skill_learning.episodes_per_cycle
-    ) * int(cfg.env.sim.episode_steps)
+    ours_steps = (
+        max(1, episodes // int(cfg.skill_learning.episodes_per_cycle))
+        * int(cfg.skill_learning.episodes_per_cycle)
+        * int(cfg.env.sim.episode_steps)
+    )
     ours = ours_steps / (time.perf_counter() - start)
     trainer.close()
     d = cfg.skill_learning.ddpg
     env = SkillEnv("move_forward")
-    plain = DDPG("MlpPolicy", env, learning_rate=float(d.learning_rate), buffer_size=int(d.buffer_size),
-                 learning_starts=150, batch_size=int(d.batch_size), policy_kwargs={"net_arch": list(d.net_arch)},
-                 action_noise=OrnsteinUhlenbeckActionNoise(np.zeros(4), 0.2 * np.ones(4)), seed=0, device="cpu")
+    plain = DDPG(
+        "MlpPolicy",
+        env,
+        learning_rate=float(d.learning_rate),
+        buffer_size=int(d.buffer_size),
+        learning_starts=150,
+        batch_size=int(d.batch_size),
+        policy_kwargs={"net_arch": list(d.net_arch)},
+        action_noise=OrnsteinUhlenbeckActionNoise(np.zeros(4), 0.2 * np.ones(4)),
+        seed=0,
+        device="cpu",
+    )
     plain.learn(int(cfg.env.sim.episode_steps))
     start = time.perf_counter()
     plain.learn(steps, reset_num_timesteps=False)
     base = steps / (time.perf_counter() - start)
     env.close()
-    return {"learning_cycle_steps_per_s": round(ours, 1), "plain_sb3_ddpg_steps_per_s": round(base, 1),
-            "ratio": round(ours / base, 3)}
+    return {
+        "learning_cycle_steps_per_s": round(ours, 1),
+        "plain_sb3_ddpg_steps_per_s": round(base, 1),
+        "ratio": round(ours / base, 3),
+    }
 
 
 def bench_morl(overrides: list[str], blocks: int = 2) -> dict:

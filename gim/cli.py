@@ -50,9 +50,7 @@ def envs_list() -> None:
 @envs_app.command("show")
 def envs_show(
     overrides: Overrides = None,
-    out: Annotated[Path, typer.Option("--out", help="folder for layout.png and camera.png")] = Path(
-        "runs/envs"
-    ),
+    out: Annotated[Path, typer.Option("--out", help="folder for layout.png and camera.png")] = Path("runs/envs"),
 ) -> None:
     """Write a top-down picture of a layout and the camera frame; print the sensors."""
     from gim.config import compose
@@ -74,9 +72,7 @@ def envs_show(
         typer.echo(f"  {o.kind:9s} ({o.xy[0]:+.2f}, {o.xy[1]:+.2f}){extra}")
     typer.echo("proximity sensors (angle deg: reading, 1 = nothing within range)")
     readings = env.last_sensors
-    typer.echo(
-        "  " + "  ".join(f"{a:+.0f}:{r:.2f}" for a, r in zip(SENSOR_ANGLES_DEG, readings, strict=True))
-    )
+    typer.echo("  " + "  ".join(f"{a:+.0f}:{r:.2f}" for a, r in zip(SENSOR_ANGLES_DEG, readings, strict=True)))
     typer.echo(f"wrote {layout} and {camera}")
     env.close()
 
@@ -155,8 +151,10 @@ def morl_run(overrides: Overrides = None, multirun: Multirun = False) -> None:
         run_sweep(_morl_job, overrides, "morl-sweep")
         return
     s = run_single(_morl_job, overrides)
-    typer.echo(f"{s['method']} on {s['scenario']} ({s['group']}, seed {s['seed']}): "
-               f"sum of median rewards {s['sum_of_median_rewards']:.2f}")
+    typer.echo(
+        f"{s['method']} on {s['scenario']} ({s['group']}, seed {s['seed']}): "
+        f"sum of median rewards {s['sum_of_median_rewards']:.2f}"
+    )
     for p, m in zip(s["test_preferences"], s["median_scalarised"], strict=True):
         typer.echo(f"  P={p}  median scalarised return {m:.2f}")
 
@@ -224,8 +222,14 @@ def reproduce_cmd(
     reproduce(overrides, launcher)
     runs = next((o.split("=", 1)[1] for o in overrides if o.startswith("runs_dir=")), None)
     n = int(__import__("gim.config", fromlist=["compose"]).compose(overrides).budget.seeds)
-    report(compare="ols,tlo,im-morl", runs=Path(runs) if runs else None, experiment=None, out=None,
-           seeds=f"0-{n - 1}", overrides=[o for o in overrides if o.startswith("runs_dir=")])
+    report(
+        compare="ols,tlo,im-morl",
+        runs=Path(runs) if runs else None,
+        experiment=None,
+        out=None,
+        seeds=f"0-{n - 1}",
+        overrides=[o for o in overrides if o.startswith("runs_dir=")],
+    )
 
 
 # -- bench ---------------------------------------------------------------------

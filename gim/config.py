@@ -140,6 +140,9 @@ class BudgetConfig:
     name: str = "smoke"
     bench_steps: int = 2000  # env steps per benchmark measurement
     seeds: int = 2  # runs per method, scenario and group in `gim reproduce` (seeds 0 .. n-1)
+    # phase 2: control steps per gradient step of the atomic-action learners (IM-MORL, OLS, TLO).
+    # 1 is SB3's and the paper's DDPG; skill_steps (5) gives them GIM-MORL's update count, one per skill
+    atomic_train_freq: int = 1
 
 
 @dataclass
@@ -203,8 +206,16 @@ class GimeSamplerConfig(CompetenceProgressConfig, SamplerConfig):
 
 
 PAPER_TEST_PREFERENCES = [
-    [0.66, 0.34], [0.33, 0.67], [0.28, 0.72], [0.54, 0.46], [0.68, 0.32],
-    [0.44, 0.56], [0.88, 0.12], [0.65, 0.35], [0.48, 0.52], [0.71, 0.29],
+    [0.66, 0.34],
+    [0.33, 0.67],
+    [0.28, 0.72],
+    [0.54, 0.46],
+    [0.68, 0.32],
+    [0.44, 0.56],
+    [0.88, 0.12],
+    [0.65, 0.35],
+    [0.48, 0.52],
+    [0.71, 0.29],
 ]  # the paper's table of uniformly sampled user preferences, in order
 
 
@@ -216,6 +227,9 @@ class ProtocolConfig:
     test_episodes: int = 250  # per test preference
     episodes_per_preference: int = 25  # a training block: one preference (OLS: weight, TLO: threshold)
     eval_episodes: int = 5  # OLS and TLO: episodes that measure a policy's value vector
+    # IM-MORL and GIM-MORL keep their replay buffer across preference changes, rewards relabelled with the
+    # preference served now (project choice, gim/morl/replay.py); false: empty at every block (Algorithm 2)
+    relabel_replay: bool = True
     test_preferences: list[list[float]] = field(default_factory=lambda: [list(p) for p in PAPER_TEST_PREFERENCES])
 
 
@@ -369,9 +383,7 @@ def _explain(exc: Exception, overrides: list[str]) -> str:
         group, value = m.group(1), m.group(2)
         opts = _group_options(group)
         return f"unknown {group} '{value}'; valid choices: {', '.join(opts)}"
-    m = re.search(r"Could not override '([^']+)'", msg) or re.search(
-        r"Key '([^']+)' is not in struct", msg
-    )
+    m = re.search(r"Could not override '([^']+)'", msg) or re.search(r"Key '([^']+)' is not in struct", msg)
     if m:
         key = m.group(1)
         known = _known_keys(OmegaConf.structured(GimConfig)) + ["scenario", "sampler", "method"]
@@ -386,8 +398,10 @@ def _explain(exc: Exception, overrides: list[str]) -> str:
             group = key.split(".")[0]
             return f"config key '{key}' does not exist for the chosen {group}"
         close = difflib.get_close_matches(key, known, n=3)
-        hint = f"did you mean {', '.join(repr(c) for c in close)}?" if close else (
-            "top-level keys: " + ", ".join(sorted(k for k in known if "." not in k))
+        hint = (
+            f"did you mean {', '.join(repr(c) for c in close)}?"
+            if close
+            else ("top-level keys: " + ", ".join(sorted(k for k in known if "." not in k)))
         )
         return f"unknown config key '{key}'; {hint}"
     m = re.search(r"Value '([^']*)' (?:of type '\w+' )?could not be converted to (\w+)", msg) or (

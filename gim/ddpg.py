@@ -3,6 +3,33 @@
 from __future__ import annotations
 
 import numpy as np
+from stable_baselines3 import DDPG
+
+
+class ActsFromTheStart:
+    """Mixin: explore with ``mu(s) + N`` from the first step, as Algorithm 2 does.
+
+    SB3's off-policy algorithms act uniformly at random until ``learning_starts``
+    steps have passed.  Phase 2 restarts learning at every preference block
+    (``reset_num_timesteps=True``), often from bootstrapped parameters, so that
+    warm-up would throw the bootstrapped policy away: a test block shorter than
+    ``learning_starts`` would be pure uniform random actions.  Here
+    ``learning_starts`` only delays the first gradient step.
+    """
+
+    def _sample_action(self, learning_starts, action_noise=None, n_envs=1):
+        return super()._sample_action(0, action_noise, n_envs)
+
+
+class PolicyDDPG(ActsFromTheStart, DDPG):
+    """SB3's DDPG acting with its policy from the first step (IM-MORL, OLS)."""
+
+
+def quiet_logger():
+    """An SB3 logger with no outputs (SB3's default creates an empty ``/tmp/SB3-<date>`` folder per learn())."""
+    from stable_baselines3.common.logger import Logger
+
+    return Logger(folder=None, output_formats=[])
 
 
 def make_ddpg(cls, env, d, seed: int, **extra):
@@ -13,7 +40,7 @@ def make_ddpg(cls, env, d, seed: int, **extra):
     noise = OrnsteinUhlenbeckActionNoise(
         mean=np.zeros(n_act), sigma=float(d.ou_sigma) * np.ones(n_act), theta=float(d.ou_theta)
     )
-    return cls(
+    model = cls(
         "MlpPolicy",
         env,
         learning_rate=float(d.learning_rate),
@@ -30,3 +57,5 @@ def make_ddpg(cls, env, d, seed: int, **extra):
         device="cpu",
         **extra,
     )
+    model.set_logger(quiet_logger())
+    return model

@@ -15,7 +15,7 @@ import sys
 from collections.abc import Callable
 from typing import Any
 
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
 from gim.config import compose, config_dir, register_configs
 from gim.errors import UserError
@@ -75,6 +75,7 @@ def run_sweep(task: Callable[[DictConfig], Any], overrides: list[str], sweep_nam
         import torch
 
         torch.set_num_threads(1)
+        OmegaConf.resolve(cfg)  # as compose() does: interpolations such as ${budget.*} become values
         return task(cfg)
 
     argv = sys.argv

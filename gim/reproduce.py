@@ -55,10 +55,23 @@ def reproduce(overrides: list[str], launcher: str = "joblib") -> None:
     n = int(cfg.budget.seeds)
     seeds = ",".join(str(s) for s in range(n))
     common = [*overrides, f"hydra/launcher={launcher}"]
-    print(f"[reproduce] budget {cfg.budget.name}: {n} seeds; phase 1 = {2 * n} runs, "
-          f"phase 2 = {len(METHODS) * len(SCENARIOS) * 2 * n} runs", file=sys.stderr)
+    print(
+        f"[reproduce] budget {cfg.budget.name}: {n} seeds; phase 1 = {2 * n} runs, "
+        f"phase 2 = {len(METHODS) * len(SCENARIOS) * 2 * n} runs",
+        file=sys.stderr,
+    )
     run_sweep(skills_job, [*common, f"seed={seeds}", "sampler=gime,random"], "reproduce-skills")
     library = "skills=" + "${runs_dir}/skills/gime/seed${seed}/library"
     # Hydra sweeps the first override outermost: every seed of one (scenario, group, method) comes together
-    run_sweep(morl_job, [*common, f"scenario={','.join(SCENARIOS)}", "stationary=true,false",
-                         f"method={','.join(METHODS)}", f"seed={seeds}", library], "reproduce-morl")
+    run_sweep(
+        morl_job,
+        [
+            *common,
+            f"scenario={','.join(SCENARIOS)}",
+            "stationary=true,false",
+            f"method={','.join(METHODS)}",
+            f"seed={seeds}",
+            library,
+        ],
+        "reproduce-morl",
+    )

@@ -4,8 +4,15 @@ import pytest
 from gim.envs.scenarios import ArenaEnv, ResourceGatheringEnv, SearchRescueEnv, TreasureSearchEnv
 
 FAR_CORNERS = [
-    (2.6, 2.6), (2.6, 2.0), (2.0, 2.6), (2.6, 1.4), (1.4, 2.6),
-    (2.0, 2.0), (2.6, 0.2), (0.0, 2.6), (-2.6, 2.6),
+    (2.6, 2.6),
+    (2.6, 2.0),
+    (2.0, 2.6),
+    (2.6, 1.4),
+    (1.4, 2.6),
+    (2.0, 2.0),
+    (2.6, 0.2),
+    (0.0, 2.6),
+    (-2.6, 2.6),
 ]
 
 

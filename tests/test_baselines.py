@@ -52,12 +52,11 @@ def _hull_vertices(front):
     pts = sorted(front, key=lambda p: p[0])
     out = []
     for p in pts:
-        inner = any(
-            (a[0] < p[0] < b[0]) and np.isclose(np.cross(b - a, p - a), 0.0)
-            for a in pts for b in pts
-        )
-        if not inner and any(all(np.dot(w, p) >= np.dot(w, q) - 1e-9 for q in pts) for w in
-                             [np.array([x, 1 - x]) for x in np.linspace(0, 1, 2001)]):
+        inner = any((a[0] < p[0] < b[0]) and np.isclose(np.cross(b - a, p - a), 0.0) for a in pts for b in pts)
+        if not inner and any(
+            all(np.dot(w, p) >= np.dot(w, q) - 1e-9 for q in pts)
+            for w in [np.array([x, 1 - x]) for x in np.linspace(0, 1, 2001)]
+        ):
             out.append(tuple(p))
     return out
 

@@ -102,9 +102,7 @@ def constant_library(tmp_path):
                 p.zero_()
             net[-2].bias.copy_(torch.atanh(torch.tensor([-0.9 + 0.2 * j, -0.9 + 0.2 * j, 0.5, 0.5])))
         actors[name] = net
-    SkillLibrary.save(
-        tmp_path / "lib", actors, gym.spaces.Box(0, 1, (144,)), gym.spaces.Box(-1, 1, (4,)), [8], {}, {}
-    )
+    SkillLibrary.save(tmp_path / "lib", actors, gym.spaces.Box(0, 1, (144,)), gym.spaces.Box(-1, 1, (4,)), [8], {}, {})
     return SkillLibrary.load(tmp_path / "lib")
 
 
@@ -129,8 +127,18 @@ def test_hddpg_learns_with_callbacks_progress_bar_and_round_trips(tmp_path):
 
     lib = constant_library(tmp_path)
     env = gym.make("gim/TreasureSearch-v0", disable_env_checker=True)
-    model = HDDPG("MlpPolicy", env, skill_library=lib, skill_steps=5, gamma=0.99, learning_starts=10,
-                  policy_kwargs={"net_arch": [16, 16]}, seed=0, device="cpu", buffer_size=1000)
+    model = HDDPG(
+        "MlpPolicy",
+        env,
+        skill_library=lib,
+        skill_steps=5,
+        gamma=0.99,
+        learning_starts=10,
+        policy_kwargs={"net_arch": [16, 16]},
+        seed=0,
+        device="cpu",
+        buffer_size=1000,
+    )
     assert model.gamma == pytest.approx(0.99**5) and model.action_space.shape == (1,)
     model.learn(total_timesteps=10**6, callback=StopTrainingOnMaxEpisodes(1), progress_bar=True)
     assert 1 <= model.num_timesteps <= 30  # one episode of at most 150 / 5 skill choices
@@ -176,8 +184,18 @@ def test_the_test_schedule_is_the_paper_table_in_order():
 def test_bad_morl_input_is_one_line_exit_2_and_leaves_nothing(tmp_path, override, message):
     constant_library(tmp_path)
     runs = tmp_path / "runs"
-    cmd = [sys.executable, "-m", "gim.cli", "morl", "run", "scenario=ts", "method=gim_morl",
-           f"skills={tmp_path / 'lib'}", f"runs_dir={runs}", override]
+    cmd = [
+        sys.executable,
+        "-m",
+        "gim.cli",
+        "morl",
+        "run",
+        "scenario=ts",
+        "method=gim_morl",
+        f"skills={tmp_path / 'lib'}",
+        f"runs_dir={runs}",
+        override,
+    ]
     out = subprocess.run(cmd, capture_output=True, text=True, env=dict(os.environ, MLFLOW_TRACKING_URI=""))
     assert out.returncode == 2
     lines = out.stderr.strip().splitlines()
@@ -196,8 +214,15 @@ def test_gim_morl_without_a_library_says_how_to_make_one(tmp_path):
 def test_smoke_protocol_finishes_everywhere(tmp_path, monkeypatch, scenario, stationary, method):
     monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path}/mlflow.db")
     constant_library(tmp_path)
-    cfg = compose([f"scenario={scenario}", f"stationary={str(stationary).lower()}", f"method={method}",
-                   f"skills={tmp_path / 'lib'}", f"runs_dir={tmp_path}"])
+    cfg = compose(
+        [
+            f"scenario={scenario}",
+            f"stationary={str(stationary).lower()}",
+            f"method={method}",
+            f"skills={tmp_path / 'lib'}",
+            f"runs_dir={tmp_path}",
+        ]
+    )
     s = run_protocol(cfg, progress=False)
     assert len(s["median_scalarised"]) == 10
     assert s["sum_of_median_rewards"] == pytest.approx(sum(s["median_scalarised"]))
@@ -214,8 +239,19 @@ def test_smoke_protocol_finishes_everywhere(tmp_path, monkeypatch, scenario, sta
 
 
 def _morl(runs, *extra, kill_after_block=None):
-    cmd = [sys.executable, "-m", "gim.cli", "morl", "run", "scenario=ts", "method=im_morl", "seed=2",
-           f"runs_dir={runs}", "protocol.train_episodes=6", *extra]
+    cmd = [
+        sys.executable,
+        "-m",
+        "gim.cli",
+        "morl",
+        "run",
+        "scenario=ts",
+        "method=im_morl",
+        "seed=2",
+        f"runs_dir={runs}",
+        "protocol.train_episodes=6",
+        *extra,
+    ]
     env = dict(os.environ, MLFLOW_TRACKING_URI=f"sqlite:///{runs}/mlflow.db")
     if kill_after_block is None:
         return subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=300)
@@ -252,9 +288,23 @@ def test_a_morl_sweep_of_two_seeds_records_two_children_under_one_parent(tmp_pat
 
     uri = f"sqlite:///{tmp_path}/mlflow.db"
     out = subprocess.run(
-        [sys.executable, "-m", "gim.cli", "morl", "run", "-m", "seed=0,1", "method=im_morl", "scenario=ts",
-         "hydra/launcher=joblib", f"runs_dir={tmp_path}"],
-        capture_output=True, text=True, env=dict(os.environ, MLFLOW_TRACKING_URI=uri), timeout=300,
+        [
+            sys.executable,
+            "-m",
+            "gim.cli",
+            "morl",
+            "run",
+            "-m",
+            "seed=0,1",
+            "method=im_morl",
+            "scenario=ts",
+            "hydra/launcher=joblib",
+            f"runs_dir={tmp_path}",
+        ],
+        capture_output=True,
+        text=True,
+        env=dict(os.environ, MLFLOW_TRACKING_URI=uri),
+        timeout=300,
     )
     assert out.returncode == 0, out.stderr
     mlflow.set_tracking_uri(uri)
@@ -284,16 +334,33 @@ def test_a_submitit_local_sweep_records_both_runs(tmp_path):
 
     uri = f"sqlite:///{tmp_path}/mlflow.db"
     out = subprocess.run(
-        [sys.executable, "-m", "gim.cli", "morl", "run", "-m", "seed=0,1", "method=im_morl", "scenario=rg",
-         "hydra/launcher=submitit_local", f"runs_dir={tmp_path}"],
-        capture_output=True, text=True, env=dict(os.environ, MLFLOW_TRACKING_URI=uri), timeout=400,
+        [
+            sys.executable,
+            "-m",
+            "gim.cli",
+            "morl",
+            "run",
+            "-m",
+            "seed=0,1",
+            "method=im_morl",
+            "scenario=rg",
+            "hydra/launcher=submitit_local",
+            f"runs_dir={tmp_path}",
+        ],
+        capture_output=True,
+        text=True,
+        env=dict(os.environ, MLFLOW_TRACKING_URI=uri),
+        timeout=400,
     )
     assert out.returncode == 0, out.stderr
     for seed in (0, 1):
         assert (tmp_path / "morl" / "rg" / "stationary" / "im_morl" / f"seed{seed}" / "summary.json").is_file()
     mlflow.set_tracking_uri(uri)
-    children = [r for r in mlflow.search_runs(experiment_names=["gim-morl"], output_format="list")
-                if "mlflow.parentRunId" in r.data.tags]
+    children = [
+        r
+        for r in mlflow.search_runs(experiment_names=["gim-morl"], output_format="list")
+        if "mlflow.parentRunId" in r.data.tags
+    ]
     assert sorted(c.data.params["seed"] for c in children) == ["0", "1"]
 
 
@@ -319,8 +386,9 @@ def test_random_skill_picking_trains_nothing_and_serves_every_preference(tmp_pat
 
     monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path}/mlflow.db")
     constant_library(tmp_path)
-    s = run_protocol(compose(["method=random_skills", f"skills={tmp_path / 'lib'}", f"runs_dir={tmp_path}"]),
-                     progress=False)
+    s = run_protocol(
+        compose(["method=random_skills", f"skills={tmp_path / 'lib'}", f"runs_dir={tmp_path}"]), progress=False
+    )
     df = pd.read_csv(tmp_path / "morl" / "ts" / "stationary" / "random_skills" / "seed0" / "episodes.csv")
     assert (df.phase == "train").sum() == 0 and (df.phase == "test").sum() == 10
     assert s["sum_of_median_rewards"] == pytest.approx(df.scalarised.sum())  # one episode per preference

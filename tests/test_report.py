@@ -10,8 +10,18 @@ import pytest
 
 from gim.skills.rewards import SKILL_NAMES
 
-PREFS = [[0.66, 0.34], [0.33, 0.67], [0.28, 0.72], [0.54, 0.46], [0.68, 0.32],
-         [0.44, 0.56], [0.88, 0.12], [0.65, 0.35], [0.48, 0.52], [0.71, 0.29]]
+PREFS = [
+    [0.66, 0.34],
+    [0.33, 0.67],
+    [0.28, 0.72],
+    [0.54, 0.46],
+    [0.68, 0.32],
+    [0.44, 0.56],
+    [0.88, 0.12],
+    [0.65, 0.35],
+    [0.48, 0.52],
+    [0.71, 0.29],
+]
 
 
 def _write_records(root, methods=("gim_morl", "im_morl"), seeds=range(6)):
@@ -32,17 +42,43 @@ def _write_records(root, methods=("gim_morl", "im_morl"), seeds=range(6)):
                     base = 10.0 if m == "gim_morl" else 5.0
                     med = (base + rng.normal(0, 0.5, 10)).tolist()
                     pts = (np.array([[base, -10.0]] * 10) + rng.normal(0, 0.5, (10, 2))).tolist()
-                    (d / "summary.json").write_text(json.dumps({
-                        "method": m, "scenario": scen, "group": group, "seed": s, "budget": "smoke",
-                        "test_preferences": PREFS, "median_scalarised": med, "mean_vector_returns": pts,
-                        "sum_of_median_rewards": float(np.sum(med))}))
+                    (d / "summary.json").write_text(
+                        json.dumps(
+                            {
+                                "method": m,
+                                "scenario": scen,
+                                "group": group,
+                                "seed": s,
+                                "budget": "smoke",
+                                "test_preferences": PREFS,
+                                "median_scalarised": med,
+                                "mean_vector_returns": pts,
+                                "sum_of_median_rewards": float(np.sum(med)),
+                            }
+                        )
+                    )
 
 
 def _report(tmp_path, runs, *extra):
     env = dict(os.environ, MLFLOW_TRACKING_URI=f"sqlite:///{tmp_path}/mlflow.db")
-    return subprocess.run([sys.executable, "-m", "gim.cli", "report", "--runs", str(runs), "--out",
-                           str(tmp_path / "out"), f"runs_dir={tmp_path}", *extra],
-                          capture_output=True, text=True, env=env, timeout=300)
+    return subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "gim.cli",
+            "report",
+            "--runs",
+            str(runs),
+            "--out",
+            str(tmp_path / "out"),
+            f"runs_dir={tmp_path}",
+            *extra,
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+    )
 
 
 def test_report_writes_both_files_with_every_figure_and_table(tmp_path):
@@ -53,8 +89,14 @@ def test_report_writes_both_files_with_every_figure_and_table(tmp_path):
     html = (tmp_path / "out" / "report.html").read_text()
     md = (tmp_path / "out" / "report.md").read_text()
     assert html.count("data:image/png;base64,") == 6  # 2 skill boxplots, 2 median-reward, 2 hypervolume
-    for name in ("skills_success", "skills_exploration", "median_stationary", "median_nonstationary",
-                 "hv_stationary", "hv_nonstationary"):
+    for name in (
+        "skills_success",
+        "skills_exploration",
+        "median_stationary",
+        "median_nonstationary",
+        "hv_stationary",
+        "hv_nonstationary",
+    ):
         assert (tmp_path / "out" / "figures" / f"{name}.png").stat().st_size > 1000
         assert f"figures/{name}.png" in md
     assert "## Paper vs this run" in md and "| the paper's claim | this run | verdict |" in md

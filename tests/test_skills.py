@@ -223,7 +223,8 @@ def test_a_killed_run_resumes_to_the_same_library_and_metrics(tmp_path):
 def test_bad_sampler_is_one_line_exit_2_and_writes_nothing(tmp_path):
     out = subprocess.run(
         [sys.executable, "-m", "gim.cli", "skills", "train", "sampler=curious", f"runs_dir={tmp_path}/r"],
-        capture_output=True, text=True,
+        capture_output=True,
+        text=True,
     )
     assert out.returncode == 2
     assert out.stderr.strip() == "gim: error: unknown sampler 'curious'; valid choices: gime, random"
@@ -240,9 +241,23 @@ def test_a_joblib_sweep_records_two_child_runs_under_one_parent(tmp_path):
 
     uri = f"sqlite:///{tmp_path}/mlflow.db"
     out = subprocess.run(
-        [sys.executable, "-m", "gim.cli", "skills", "train", "-m", "seed=0,1", "sampler=random",
-         "skill_learning.cycles=1", "hydra/launcher=joblib", f"runs_dir={tmp_path}"],
-        capture_output=True, text=True, env=dict(os.environ, MLFLOW_TRACKING_URI=uri), timeout=300,
+        [
+            sys.executable,
+            "-m",
+            "gim.cli",
+            "skills",
+            "train",
+            "-m",
+            "seed=0,1",
+            "sampler=random",
+            "skill_learning.cycles=1",
+            "hydra/launcher=joblib",
+            f"runs_dir={tmp_path}",
+        ],
+        capture_output=True,
+        text=True,
+        env=dict(os.environ, MLFLOW_TRACKING_URI=uri),
+        timeout=300,
     )
     assert out.returncode == 0, out.stderr
     mlflow.set_tracking_uri(uri)

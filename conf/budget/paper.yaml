@@ -11,3 +11,5 @@ skill_learning:
   last_cycles: 10
   ddpg:
     buffer_size: 1000000
+protocol:
+  relabel_replay: false   # Algorithm 2: an empty replay buffer at every preference block

@@ -3,3 +3,5 @@ defaults:
   - _self_
 
 name: im_morl
+ddpg:
+  train_freq: ${budget.atomic_train_freq}   # control steps per gradient step

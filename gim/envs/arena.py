@@ -31,10 +31,7 @@ def arena_boxes(size: float, height: float) -> list[Box]:
         Box((-h - t, 0.0), (t, h), height, "wall"),
     ]
     scale = size / 6.0
-    obstacles = [
-        Box((cx * scale, cy * scale), (hx, hy), height, "obstacle")
-        for (cx, cy), (hx, hy) in STATIC_OBSTACLES
-    ]
+    obstacles = [Box((cx * scale, cy * scale), (hx, hy), height, "obstacle") for (cx, cy), (hx, hy) in STATIC_OBSTACLES]
     return walls + obstacles
 
 

@@ -163,9 +163,7 @@ class Camera:
         eye = self._eye(pose)
         yaw = pose[2]
         target = eye + np.array([np.cos(yaw), np.sin(yaw)])
-        view = pybullet.computeViewMatrix(
-            [eye[0], eye[1], self.height], [target[0], target[1], self.height], [0, 0, 1]
-        )
+        view = pybullet.computeViewMatrix([eye[0], eye[1], self.height], [target[0], target[1], self.height], [0, 0, 1])
         _, _, _, depth_buf, seg = self.sim.client.getCameraImage(
             self.size, self.size, view, self._proj, renderer=pybullet.ER_TINY_RENDERER
         )

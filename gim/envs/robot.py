@@ -83,9 +83,7 @@ class Robot:
             c.setCollisionFilterGroupMask(self.body, link, ROBOT, SOLID | FLOOR)
         for j in WHEEL_JOINTS:
             c.changeDynamics(self.body, j, lateralFriction=1.0, rollingFriction=0.0)
-        c.changeDynamics(
-            self.body, CASTER_LINK, lateralFriction=0.0, rollingFriction=0.0, spinningFriction=0.0
-        )
+        c.changeDynamics(self.body, CASTER_LINK, lateralFriction=0.0, rollingFriction=0.0, spinningFriction=0.0)
 
     def reset_pose(self, x: float, y: float, yaw: float) -> None:
         """Place the robot on the floor at (x, y) facing ``yaw``, wheels at rest."""

@@ -84,9 +84,7 @@ class Simulation:
         self.client.setTimeStep(float(time_step))
         # 10 solver iterations keep the wheel contacts stable at 1/40 s and cost
         # about half of the default 50
-        self.client.setPhysicsEngineParameter(
-            numSubSteps=0, numSolverIterations=10, deterministicOverlappingPairs=1
-        )
+        self.client.setPhysicsEngineParameter(numSubSteps=0, numSolverIterations=10, deterministicOverlappingPairs=1)
         plane = self.client.createCollisionShape(pybullet.GEOM_PLANE)
         self.floor = self.client.createMultiBody(0.0, plane)
         self.client.setCollisionFilterGroupMask(self.floor, -1, FLOOR, -1)
@@ -102,9 +100,7 @@ class Simulation:
         half = [hx, hy, box.height / 2.0]
         col = self.client.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half)
         vis = self.client.createVisualShape(pybullet.GEOM_BOX, halfExtents=half, rgbaColor=rgba)
-        body = self.client.createMultiBody(
-            0.0, col, vis, [box.center[0], box.center[1], box.height / 2.0]
-        )
+        body = self.client.createMultiBody(0.0, col, vis, [box.center[0], box.center[1], box.height / 2.0])
         if solid:
             self.client.setCollisionFilterGroupMask(body, -1, SOLID, -1)
         else:
@@ -128,9 +124,7 @@ class Simulation:
         for _ in range(self.substeps):
             self.client.stepSimulation()
 
-    def cast_rays(
-        self, origins: np.ndarray, ends: np.ndarray, mask: int
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def cast_rays(self, origins: np.ndarray, ends: np.ndarray, mask: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Cast rays in one batch; return (hit fraction in [0, 1], hit class, hit body id)."""
         hits = self.client.rayTestBatch(origins.tolist(), ends.tolist(), collisionFilterMask=mask)
         uid = np.array([h[0] for h in hits], dtype=np.int64)

@@ -67,8 +67,15 @@ def load_records(runs: Path) -> Records:
         sampler, seed = f.parent.parent.name, int(f.parent.name[4:])
         for skill in SKILL_NAMES:
             try:
-                rows.append({"sampler": sampler, "seed": seed, "skill": skill, "success": float(data["success"][skill]),
-                             "exploration": float(data["exploration"][skill])})
+                rows.append(
+                    {
+                        "sampler": sampler,
+                        "seed": seed,
+                        "skill": skill,
+                        "success": float(data["success"][skill]),
+                        "exploration": float(data["exploration"][skill]),
+                    }
+                )
             except (KeyError, TypeError, ValueError) as exc:
                 raise UserError(f"unreadable record {f}: missing {exc}") from exc
     morl = []
@@ -116,9 +123,18 @@ def records_from_mlflow(experiment: str, runs_dir: str, dest: Path) -> Path:
 def morl_frame(records: Records) -> pd.DataFrame:
     rows = []
     for r in records.morl:
-        rows.append({"method": r["method"], "scenario": r["scenario"], "group": r["group"], "seed": int(r["seed"]),
-                     "budget": r.get("budget", "?"), "sum_median": float(np.sum(r["median_scalarised"])),
-                     "medians": r["median_scalarised"], "points": np.asarray(r["mean_vector_returns"], dtype=float)})
+        rows.append(
+            {
+                "method": r["method"],
+                "scenario": r["scenario"],
+                "group": r["group"],
+                "seed": int(r["seed"]),
+                "budget": r.get("budget", "?"),
+                "sum_median": float(np.sum(r["median_scalarised"])),
+                "medians": r["median_scalarised"],
+                "points": np.asarray(r["mean_vector_returns"], dtype=float),
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -215,8 +231,13 @@ def hypervolume_figure(df: pd.DataFrame, group: str, methods: list[str]) -> byte
 # -- the report ------------------------------------------------------------------
 def _code_version() -> str:
     try:
-        out = subprocess.run(["git", "describe", "--always", "--dirty"], capture_output=True, text=True, timeout=5,
-                             cwd=Path(__file__).resolve().parent)
+        out = subprocess.run(
+            ["git", "describe", "--always", "--dirty"],
+            capture_output=True,
+            text=True,
+            timeout=5,
+            cwd=Path(__file__).resolve().parent,
+        )
         if out.returncode == 0:
             return f"{__version__} ({out.stdout.strip()})"
     except OSError:
@@ -228,8 +249,9 @@ def _fmt(x: float, d: int = 2) -> str:
     return "n/a" if x is None or (isinstance(x, float) and np.isnan(x)) else f"{x:.{d}f}"
 
 
-def build_report(records: Records, compare: list[str], references: dict[str, list[float]],
-                 expected_seeds: list[int] | None = None) -> tuple[str, dict[str, bytes], dict]:
+def build_report(
+    records: Records, compare: list[str], references: dict[str, list[float]], expected_seeds: list[int] | None = None
+) -> tuple[str, dict[str, bytes], dict]:
     """Markdown text, figures (name -> PNG) and the claims table."""
     methods = [OURS] + [m for m in compare if m != OURS]
     md: list[str] = []
@@ -238,12 +260,16 @@ def build_report(records: Records, compare: list[str], references: dict[str, lis
     df = morl_frame(records)
     budgets = sorted(set(df.budget)) if not df.empty else []
     seeds = sorted(set(df.seed)) if not df.empty else sorted(set(records.skills.seed))
-    md += ["# GIM-MORL reproduction report", "",
-           f"- budget: {', '.join(budgets) or 'n/a'}",
-           f"- seeds: {', '.join(map(str, seeds)) or 'n/a'} ({len(seeds)} runs)",
-           f"- code version: gim-morl {_code_version()}",
-           f"- machine: {platform.platform()}, {platform.processor() or platform.machine()}, "
-           f"Python {platform.python_version()}", ""]
+    md += [
+        "# GIM-MORL reproduction report",
+        "",
+        f"- budget: {', '.join(budgets) or 'n/a'}",
+        f"- seeds: {', '.join(map(str, seeds)) or 'n/a'} ({len(seeds)} runs)",
+        f"- code version: gim-morl {_code_version()}",
+        f"- machine: {platform.platform()}, {platform.processor() or platform.machine()}, "
+        f"Python {platform.python_version()}",
+        "",
+    ]
     missing: list[str] = []
 
     # phase 1
@@ -258,31 +284,45 @@ def build_report(records: Records, compare: list[str], references: dict[str, lis
                 missing.append(f"phase 1: no runs of the {s} sampler")
         figs["skills_success"] = skill_boxplots(sk, "success", "Skill success ratio (last cycles), over runs")
         figs["skills_exploration"] = skill_boxplots(sk, "exploration", "Skill exploration ratio, over runs")
-        md += ["![skill success](figures/skills_success.png)", "",
-               "![skill exploration](figures/skills_exploration.png)", "",
-               "| skill | GIME success | random success | p (Wilcoxon, paired by seed) | GIME explored "
-               "| random explored |",
-               "| --- | --- | --- | --- | --- | --- |"]
+        md += [
+            "![skill success](figures/skills_success.png)",
+            "",
+            "![skill exploration](figures/skills_exploration.png)",
+            "",
+            "| skill | GIME success | random success | p (Wilcoxon, paired by seed) | GIME explored "
+            "| random explored |",
+            "| --- | --- | --- | --- | --- | --- |",
+        ]
         diffs = {}
         for skill in SKILL_NAMES:
             g = sk[(sk.sampler == "gime") & (sk.skill == skill)]
             r = sk[(sk.sampler == "random") & (sk.skill == skill)]
             test = paired_wilcoxon(dict(zip(g.seed, g.success, strict=True)), dict(zip(r.seed, r.success, strict=True)))
             diffs[skill] = (g.success.mean() if len(g) else np.nan) - (r.success.mean() if len(r) else np.nan)
-            md.append(f"| {skill} | {_fmt(g.success.mean())} ± {_fmt(g.success.std())} | {_fmt(r.success.mean())} ± "
-                      f"{_fmt(r.success.std())} | {_fmt(test['p'], 3)} (n={test['n_pairs']}) | "
-                      f"{_fmt(g.exploration.mean())} | {_fmt(r.exploration.mean())} |")
+            md.append(
+                f"| {skill} | {_fmt(g.success.mean())} ± {_fmt(g.success.std())} | {_fmt(r.success.mean())} ± "
+                f"{_fmt(r.success.std())} | {_fmt(test['p'], 3)} (n={test['n_pairs']}) | "
+                f"{_fmt(g.exploration.mean())} | {_fmt(r.exploration.mean())} |"
+            )
         md.append("")
         valid = {k: v for k, v in diffs.items() if not np.isnan(v)}
         if valid:
             better = sum(v > 0 for v in valid.values())
-            claims.append({"claim": "GIME outperforms random sampling on every skill",
-                           "measured": f"GIME higher on {better} of {len(valid)} skills",
-                           "verdict": better == len(valid)})
+            claims.append(
+                {
+                    "claim": "GIME outperforms random sampling on every skill",
+                    "measured": f"GIME higher on {better} of {len(valid)} skills",
+                    "verdict": better == len(valid),
+                }
+            )
             top2 = sorted(valid, key=valid.get, reverse=True)[:2]
-            claims.append({"claim": "the margin is largest on bounce back and turn around",
-                           "measured": f"largest margins: {', '.join(top2)}",
-                           "verdict": set(top2) == {"bounce_back", "turn_around"}})
+            claims.append(
+                {
+                    "claim": "the margin is largest on bounce back and turn around",
+                    "measured": f"largest margins: {', '.join(top2)}",
+                    "verdict": set(top2) == {"bounce_back", "turn_around"},
+                }
+            )
 
     # phase 2
     md += ["## Phase 2: policy coverage sets", ""]
@@ -303,19 +343,29 @@ def build_report(records: Records, compare: list[str], references: dict[str, lis
         for group in GROUPS:
             figs[f"median_{group}"] = median_reward_figure(df, group, methods, prefs)
             figs[f"hv_{group}"] = hypervolume_figure(df, group, methods)
-            md += [f"### {group.capitalize()} scenarios", "", f"![median reward](figures/median_{group}.png)", "",
-                   f"![hypervolume](figures/hv_{group}.png)", "",
-                   "| scenario | method | sum of median rewards | normalised HV | p vs GIM-MORL (Holm), SMR | "
-                   "GIM-MORL improvement, SMR | p vs GIM-MORL (Holm), HV | GIM-MORL improvement, HV |",
-                   "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+            md += [
+                f"### {group.capitalize()} scenarios",
+                "",
+                f"![median reward](figures/median_{group}.png)",
+                "",
+                f"![hypervolume](figures/hv_{group}.png)",
+                "",
+                "| scenario | method | sum of median rewards | normalised HV | p vs GIM-MORL (Holm), SMR | "
+                "GIM-MORL improvement, SMR | p vs GIM-MORL (Holm), HV | GIM-MORL improvement, HV |",
+                "| --- | --- | --- | --- | --- | --- | --- | --- |",
+            ]
             for scen in SCENARIOS:
                 ours_s = _per_seed(df, OURS, scen, group, "sum_median")
                 ours_h = _per_seed(df, OURS, scen, group, "hv")
                 others = [m for m in methods if m != OURS and _per_seed(df, m, scen, group, "sum_median")]
-                t_s = {r["method"]: r for r in comparison_table(ours_s, {m: _per_seed(df, m, scen, group, "sum_median")
-                                                                        for m in others})}
-                t_h = {r["method"]: r for r in comparison_table(ours_h, {m: _per_seed(df, m, scen, group, "hv")
-                                                                        for m in others})}
+                t_s = {
+                    r["method"]: r
+                    for r in comparison_table(ours_s, {m: _per_seed(df, m, scen, group, "sum_median") for m in others})
+                }
+                t_h = {
+                    r["method"]: r
+                    for r in comparison_table(ours_h, {m: _per_seed(df, m, scen, group, "hv") for m in others})
+                }
                 stats[(group, scen)] = (t_s, t_h)
                 for m in methods:
                     part = df[(df.method == m) & (df.scenario == scen) & (df.group == group)]
@@ -326,11 +376,18 @@ def build_report(records: Records, compare: list[str], references: dict[str, lis
                     if m != OURS and m in t_s:
                         a, b = t_s[m], t_h[m]
                         warn = "" if a["can_reach_005"] else " (too few pairs for p < 0.05)"
-                        cells = [f"{_fmt(a['p_holm'], 3)}{warn}", f"{_fmt(a['improvement_pct'], 1)} %",
-                                 f"{_fmt(b['p_holm'], 3)}", f"{_fmt(b['improvement_pct'], 1)} %"]
-                    md.append(f"| {scen.upper()} | {LABEL[m]} | {_fmt(part.sum_median.mean())} ± "
-                              f"{_fmt(part.sum_median.std())} | {_fmt(part.hv.mean(), 3)} ± {_fmt(part.hv.std(), 3)} | "
-                              + " | ".join(cells) + " |")
+                        cells = [
+                            f"{_fmt(a['p_holm'], 3)}{warn}",
+                            f"{_fmt(a['improvement_pct'], 1)} %",
+                            f"{_fmt(b['p_holm'], 3)}",
+                            f"{_fmt(b['improvement_pct'], 1)} %",
+                        ]
+                    md.append(
+                        f"| {scen.upper()} | {LABEL[m]} | {_fmt(part.sum_median.mean())} ± "
+                        f"{_fmt(part.sum_median.std())} | {_fmt(part.hv.mean(), 3)} ± {_fmt(part.hv.std(), 3)} | "
+                        + " | ".join(cells)
+                        + " |"
+                    )
             md.append("")
         claims += _phase2_claims(df, stats, methods)
     md += ["## Missing methods and runs", ""]
@@ -364,13 +421,26 @@ def _phase2_claims(df, stats, methods) -> list[dict]:
             ranking = sorted(methods, key=lambda m: -means[m])
             tops.append(f"{scen.upper()}: {', '.join(LABEL[m] for m in ranking[:2])}")
             ok = ok and set(ranking[:2]) == {"ols", "tlo"}
-        claims.append({"claim": "stationary: OLS and TLO achieve the highest sum of median rewards",
-                       "measured": "; ".join(tops), "verdict": ok})
+        claims.append(
+            {
+                "claim": "stationary: OLS and TLO achieve the highest sum of median rewards",
+                "measured": "; ".join(tops),
+                "verdict": ok,
+            }
+        )
     if {OURS, "im_morl"} <= has:
-        wins = [s.upper() for s in SCENARIOS
-                if _mean(df, OURS, s, "stationary", "sum_median") > _mean(df, "im_morl", s, "stationary", "sum_median")]
-        claims.append({"claim": "stationary: GIM-MORL above IM-MORL",
-                       "measured": f"GIM-MORL higher on {', '.join(wins) or 'no scenario'}", "verdict": len(wins) == 3})
+        wins = [
+            s.upper()
+            for s in SCENARIOS
+            if _mean(df, OURS, s, "stationary", "sum_median") > _mean(df, "im_morl", s, "stationary", "sum_median")
+        ]
+        claims.append(
+            {
+                "claim": "stationary: GIM-MORL above IM-MORL",
+                "measured": f"GIM-MORL higher on {', '.join(wins) or 'no scenario'}",
+                "verdict": len(wins) == 3,
+            }
+        )
     hv_gains = []
     for scen in SCENARIOS:
         if ("nonstationary", scen) not in stats:
@@ -380,19 +450,31 @@ def _phase2_claims(df, stats, methods) -> list[dict]:
             continue
         gain = float(np.nanmean([r["improvement_pct"] for r in t_s.values()]))
         sig = all(r["p_holm"] < 0.05 and r["mean_ours"] > r["mean_theirs"] for r in t_s.values())
-        claims.append({"claim": f"non-stationary {scen.upper()}: GIM-MORL significantly best on median reward, "
-                                f"by {PAPER_NONSTATIONARY_GAIN[scen]:.0f} % on average",
-                       "measured": f"{gain:.1f} % on average; significant (Holm p < 0.05) against all: {sig}",
-                       "verdict": sig and gain > 0})
-        hv_gains.append((float(np.nanmean([r["improvement_pct"] for r in t_h.values()])),
-                         all(r["p_holm"] < 0.05 and r["mean_ours"] > r["mean_theirs"] for r in t_h.values())))
+        claims.append(
+            {
+                "claim": f"non-stationary {scen.upper()}: GIM-MORL significantly best on median reward, "
+                f"by {PAPER_NONSTATIONARY_GAIN[scen]:.0f} % on average",
+                "measured": f"{gain:.1f} % on average; significant (Holm p < 0.05) against all: {sig}",
+                "verdict": sig and gain > 0,
+            }
+        )
+        hv_gains.append(
+            (
+                float(np.nanmean([r["improvement_pct"] for r in t_h.values()])),
+                all(r["p_holm"] < 0.05 and r["mean_ours"] > r["mean_theirs"] for r in t_h.values()),
+            )
+        )
     if hv_gains:
         g = float(np.mean([x for x, _ in hv_gains]))
         sig = all(s for _, s in hv_gains)
-        claims.append({"claim": f"non-stationary: GIM-MORL significantly best on hypervolume, by {PAPER_HV_GAIN:.0f} % "
-                                "on average over the scenarios",
-                       "measured": f"{g:.1f} % on average; significant in every scenario: {sig}",
-                       "verdict": sig and g > 0})
+        claims.append(
+            {
+                "claim": f"non-stationary: GIM-MORL significantly best on hypervolume, by {PAPER_HV_GAIN:.0f} % "
+                "on average over the scenarios",
+                "measured": f"{g:.1f} % on average; significant in every scenario: {sig}",
+                "verdict": sig and g > 0,
+            }
+        )
     return claims
 
 
@@ -435,8 +517,12 @@ def write_report(md: str, figs: dict[str, bytes], out: Path) -> tuple[Path, Path
             body.append(f"<p>{html.escape(line)}</p>")
     if in_table:
         body.append("</table>")
-    style = ("body{font-family:sans-serif;max-width:1100px;margin:auto}table{border-collapse:collapse}"
-             "td,th{border:1px solid #ccc;padding:3px 6px;font-size:13px}img{max-width:100%}")
-    (out / "report.html").write_text(f"<!doctype html><html><head><meta charset='utf-8'><title>GIM-MORL report</title>"
-                                     f"<style>{style}</style></head><body>{''.join(body)}</body></html>")
+    style = (
+        "body{font-family:sans-serif;max-width:1100px;margin:auto}table{border-collapse:collapse}"
+        "td,th{border:1px solid #ccc;padding:3px 6px;font-size:13px}img{max-width:100%}"
+    )
+    (out / "report.html").write_text(
+        f"<!doctype html><html><head><meta charset='utf-8'><title>GIM-MORL report</title>"
+        f"<style>{style}</style></head><body>{''.join(body)}</body></html>"
+    )
     return out / "report.html", out / "report.md"

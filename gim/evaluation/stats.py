@@ -36,8 +36,11 @@ def paired_wilcoxon(ours: dict[int, float], theirs: dict[int, float]) -> dict:
     seeds = sorted(set(ours) & set(theirs))
     a = np.array([ours[s] for s in seeds])
     b = np.array([theirs[s] for s in seeds])
-    out = {"n_pairs": len(seeds), "mean_ours": float(a.mean()) if seeds else float("nan"),
-           "mean_theirs": float(b.mean()) if seeds else float("nan")}
+    out = {
+        "n_pairs": len(seeds),
+        "mean_ours": float(a.mean()) if seeds else float("nan"),
+        "mean_theirs": float(b.mean()) if seeds else float("nan"),
+    }
     if len(seeds) == 0 or np.allclose(a, b):
         out.update(statistic=float("nan"), p=1.0)
     else:

@@ -18,6 +18,7 @@ import gymnasium as gym
 import numpy as np
 from stable_baselines3 import DDPG
 
+from gim.ddpg import ActsFromTheStart
 from gim.envs.wrappers import scalarise
 from gim.skills.library import SkillLibrary
 
@@ -51,7 +52,7 @@ class SkillExecution(gym.Wrapper):
     def step(self, action):
         skill = decode_skill(np.asarray(action).reshape(-1)[0], len(self.library.names))
         total, discount = 0.0, 1.0
-        vector = None
+        vector = discounted_vector = None
         obs = self._obs
         terminated = truncated = False
         info: dict[str, Any] = {}
@@ -59,23 +60,29 @@ class SkillExecution(gym.Wrapper):
         for _ in range(self.skill_steps):
             obs, r, terminated, truncated, info = self.env.step(self.library.act(skill, obs))
             vector = r if vector is None else vector + r
+            d = discount * np.asarray(r, dtype=np.float64)
+            discounted_vector = d if discounted_vector is None else discounted_vector + d
             total += discount * scalarise(r, self.preference)
             discount *= self.gamma
             steps += 1
             if terminated or truncated:
                 break
         self._obs = obs
-        info = dict(info, skill=skill, skill_steps=steps, vector_reward=vector)
+        # the transition's reward is preference . discounted_vector_reward (a relabelling buffer's input)
+        info = dict(
+            info, skill=skill, skill_steps=steps, vector_reward=vector, discounted_vector_reward=discounted_vector
+        )
         return obs, total, terminated, truncated, info
 
 
-class HDDPG(DDPG):
+class HDDPG(ActsFromTheStart, DDPG):
     """Algorithm 2: DDPG over the skill library (pass the plain scenario env and the library).
 
     ``gamma`` is the per-control-step discount; the critic's bootstrap uses
     ``gamma ** skill_steps``.  (At a time-limit truncation SB3 bootstraps with
     the full ``gamma ** skill_steps`` even when fewer steps were left; with
-    150-step episodes and 5-step skills that never happens.)
+    150-step episodes and 5-step skills that never happens.)  Skills are chosen by
+    the actor plus OU noise from the first decision (``ActsFromTheStart``).
     """
 
     def __init__(

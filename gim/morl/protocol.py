@@ -33,7 +33,11 @@ def group_name(stationary: bool) -> str:
 
 def run_dir_for(cfg: DictConfig) -> Path:
     return (
-        Path(cfg.runs_dir) / "morl" / cfg.scenario.name / group_name(bool(cfg.stationary)) / cfg.method.name
+        Path(cfg.runs_dir)
+        / "morl"
+        / cfg.scenario.name
+        / group_name(bool(cfg.stationary))
+        / cfg.method.name
         / f"seed{int(cfg.seed)}"
     )
 
@@ -149,14 +153,17 @@ def run_protocol(cfg: DictConfig, progress: bool = True) -> dict:
                 mlflow.log_metrics({f"{phase}/median_scalarised": median, f"{phase}/w1": float(pref[0])}, step=b)
                 method_dir = f"method.b{b + 1}"  # a new folder per block: a kill never leaves a mixed one
                 method.save(ckpt / method_dir)
-                _write_state(ckpt, {
-                    "blocks_done": b + 1,
-                    "method_dir": method_dir,
-                    "rows": rows,
-                    "episode_index": int(env.unwrapped.episode_index),
-                    "mlflow_run_id": run.info.run_id,
-                    "config_hash": h,
-                })
+                _write_state(
+                    ckpt,
+                    {
+                        "blocks_done": b + 1,
+                        "method_dir": method_dir,
+                        "rows": rows,
+                        "episode_index": int(env.unwrapped.episode_index),
+                        "mlflow_run_id": run.info.run_id,
+                        "config_hash": h,
+                    },
+                )
                 for old in ckpt.glob("method.b*"):
                     if old.name != method_dir:
                         shutil.rmtree(old)
@@ -176,9 +183,12 @@ def run_protocol(cfg: DictConfig, progress: bool = True) -> dict:
 def _hash_of_run(cfg: DictConfig) -> str:
     import hashlib
 
-    keys = {k: cfg[k] for k in ("seed", "stationary", "scenario", "method", "protocol", "env")}
+    keys = {
+        k: OmegaConf.to_container(cfg, resolve=True)[k]
+        for k in ("seed", "stationary", "scenario", "method", "protocol", "env")
+    }
     keys["skills"] = str(cfg.skills)
-    text = json.dumps(OmegaConf.to_container(OmegaConf.create(keys), resolve=True), sort_keys=True)
+    text = json.dumps(keys, sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
@@ -227,11 +237,16 @@ def _finish(cfg: DictConfig, out: Path, rows: list[dict], method, prefs) -> dict
     tensors = {f"{m['name']}/{k}": v.contiguous() for m in members for k, v in m["params"].items()}
     if tensors:
         save_file(tensors, str(cs_dir / "policies.safetensors"))
-    (cs_dir / "manifest.json").write_text(json.dumps({
-        "method": cfg.method.name,
-        "scenario": cfg.scenario.name,
-        "members": [{"name": m["name"], **m["meta"]} for m in members],
-    }, indent=2))
+    (cs_dir / "manifest.json").write_text(
+        json.dumps(
+            {
+                "method": cfg.method.name,
+                "scenario": cfg.scenario.name,
+                "members": [{"name": m["name"], **m["meta"]} for m in members],
+            },
+            indent=2,
+        )
+    )
     summary = {
         "method": cfg.method.name,
         "scenario": cfg.scenario.name,

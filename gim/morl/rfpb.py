@@ -108,9 +108,7 @@ class PolicyStore:
         return None if g is None else self.policies.get(g)
 
 
-def bootstrap(
-    store: PolicyStore, p_t, p_prev, outgoing: Steppingstone | None
-) -> Steppingstone | None:
+def bootstrap(store: PolicyStore, p_t, p_prev, outgoing: Steppingstone | None) -> Steppingstone | None:
     """Algorithm 1 on a preference change ``p_prev -> p_t``; returns ``pi'`` (None = start afresh).
 
     ``outgoing`` is the policy that served ``p_prev`` (None at the very start).

@@ -13,6 +13,12 @@ between the previous time it was practised and now, each error measured
 before the predictor learns from the new measurement.  A skill whose success
 is predictable (mastered, or hopeless) earns nothing; one whose success keeps
 changing keeps being chosen.
+
+Project choice (the paper leaves it open): GIME practises every skill once,
+in a random order, before the Q-learner's choices begin.  The optimistic
+initial Q values are meant to do this, but they are per state bin, and a
+skill can go untried for a whole run when ``rho_t`` keeps changing bins
+(it happened at the default budget: a library with an untrained turn left).
 """
 
 from __future__ import annotations
@@ -98,6 +104,7 @@ class GimeSampler(Sampler):
         self.optimizer = torch.optim.Adam(self.predictor.parameters(), lr=self.p.lr)
         self.q = np.full((self.p.bins, n_skills), self.p.q_init)  # optimistic: try every skill
         self.last_error = np.full(n_skills, np.nan)  # no progress is measured on a first visit
+        self.visits = np.zeros(n_skills, dtype=np.int64)
         self.rho = 0.0  # predictor accuracy, 1 - mean absolute error
 
     def state(self) -> int:
@@ -105,6 +112,9 @@ class GimeSampler(Sampler):
         return min(self.p.bins - 1, max(0, int(self.rho * self.p.bins)))
 
     def choose(self) -> int:
+        untried = np.flatnonzero(self.visits == 0)
+        if untried.size:
+            return int(self.rng.choice(untried))
         if self.rng.random() < self.p.epsilon:
             return int(self.rng.integers(self.n_skills))
         row = self.q[self.state()]
@@ -134,6 +144,7 @@ class GimeSampler(Sampler):
     def update(self, skill: int, success: np.ndarray) -> dict[str, float]:
         """``success``: every arm's latest measurement (NaN where none yet; those are not fitted)."""
         s = self.state()
+        self.visits[skill] += 1
         error = abs(self.predict()[skill] - success[skill])
         last = self.last_error[skill]
         progress = 0.0 if np.isnan(last) else abs(error - last)  # the intrinsic reward
@@ -154,6 +165,7 @@ class GimeSampler(Sampler):
             "optimizer": self.optimizer.state_dict(),
             "q": self.q.tolist(),
             "rho": self.rho,
+            "visits": self.visits.tolist(),
             "last_error": [None if np.isnan(e) else float(e) for e in self.last_error],
         }
 
@@ -163,6 +175,7 @@ class GimeSampler(Sampler):
         self.optimizer.load_state_dict(state["optimizer"])
         self.q = np.array(state["q"], dtype=np.float64)
         self.rho = float(state["rho"])
+        self.visits = np.array(state["visits"], dtype=np.int64)
         self.last_error = np.array([np.nan if e is None else e for e in state["last_error"]])
 
 

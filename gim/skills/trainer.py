@@ -100,9 +100,7 @@ class SkillTrainer:
         except ValueError as exc:
             raise UserError(f"unreadable checkpoint {path}: {exc}; delete {self.run_dir} to start over") from exc
         if state.get("config_hash") != config_hash(self.cfg):
-            raise UserError(
-                f"{self.run_dir} holds a run with a different config; delete it or set another runs_dir"
-            )
+            raise UserError(f"{self.run_dir} holds a run with a different config; delete it or set another runs_dir")
         for k_str, stem in state["files"].items():
             k = int(k_str)
             model = self._ddpg.load(str(self.ckpt / f"{stem}.zip"), env=self.envs[k], device="cpu")
@@ -189,7 +187,11 @@ class SkillTrainer:
         with mlflow_run(self.cfg, name, self.mlflow_run_id, tags={"phase": "skills"}) as run:
             self.mlflow_run_id = run.info.run_id
             bar = tqdm(
-                total=cycles, initial=self.next_cycle, desc=name, unit="cycle", disable=not progress,
+                total=cycles,
+                initial=self.next_cycle,
+                desc=name,
+                unit="cycle",
+                disable=not progress,
                 file=sys.stderr,
             )
             for cycle in range(self.next_cycle, cycles):
@@ -206,9 +208,7 @@ class SkillTrainer:
                 bar.update(1)
             bar.close()
             summary = self.summary()
-            mlflow.log_metrics(
-                {f"final/{k}/{n}": v for k in ("success", "exploration") for n, v in summary[k].items()}
-            )
+            mlflow.log_metrics({f"final/{k}/{n}": v for k in ("success", "exploration") for n, v in summary[k].items()})
             lib = self.save_library(summary)
             self._write_tables(summary)
             mlflow.log_artifacts(str(lib), artifact_path="skill_library")

@@ -49,9 +49,7 @@ class ResourceGathering(Scenario):
                 env.set_present(o, False)
         r_enemy = 0.0
         attacked = False
-        in_area = any(
-            o.kind == "enemy" and distance(xy, o.xy) <= c.enemy_radius for o in env.objects
-        )
+        in_area = any(o.kind == "enemy" and distance(xy, o.xy) <= c.enemy_radius for o in env.objects)
         if in_area and rng.random() < c.attack_probability:
             attacked = True
             r_enemy = -1.0

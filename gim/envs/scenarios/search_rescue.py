@@ -24,9 +24,7 @@ class SearchRescue(Scenario):
     def layout(self, rng, place) -> list[SceneObject]:
         c = self.cfg
         pts = place(rng, c.victims + c.fires, [])
-        return [SceneObject("victim", p) for p in pts[: c.victims]] + [
-            SceneObject("fire", p) for p in pts[c.victims :]
-        ]
+        return [SceneObject("victim", p) for p in pts[: c.victims]] + [SceneObject("fire", p) for p in pts[c.victims :]]
 
     def reset(self, env: RobotEnv, rng: np.random.Generator) -> None:
         self.detected = set()
@@ -35,9 +33,7 @@ class SearchRescue(Scenario):
 
     def _fires_containing(self, env: RobotEnv, xy: np.ndarray) -> set[int]:
         half = self.cfg.fire_half_size
-        return {
-            i for i, o in enumerate(env.objects) if o.kind == "fire" and inside_square(xy, o.xy, half)
-        }
+        return {i for i, o in enumerate(env.objects) if o.kind == "fire" and inside_square(xy, o.xy, half)}
 
     def step(self, env: RobotEnv, rng: np.random.Generator):
         c = self.cfg

@@ -29,9 +29,7 @@ class TreasureSearch(Scenario):
 
     def step(self, env: RobotEnv, rng: np.random.Generator):
         xy = np.array(env.pose[:2])
-        reached = [
-            o for o in env.objects if o.present and distance(xy, o.xy) <= self.cfg.reach_radius
-        ]
+        reached = [o for o in env.objects if o.present and distance(xy, o.xy) <= self.cfg.reach_radius]
         treasure = 0.0
         if reached:
             treasure = min(reached, key=lambda o: distance(xy, o.xy)).value

@@ -13,6 +13,7 @@ class GIMMORL(IMMORL):
 
     name = "gim_morl"
     uses_skills = True
+    reward_key = "discounted_vector_reward"  # a skill's reward: its steps' discounted sum
 
     def make_env(self):
         pref = np.full(self.n_objectives, 1.0 / self.n_objectives)

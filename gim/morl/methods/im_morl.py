@@ -17,10 +17,11 @@ import numpy as np
 import torch
 from safetensors.torch import load_file, save_file
 
-from gim.ddpg import make_ddpg
+from gim.ddpg import PolicyDDPG, make_ddpg
 from gim.envs.wrappers import LinearScalarisation
 from gim.morl.explorer import PreferenceExplorer
 from gim.morl.methods.base import EpisodeRecord, Method
+from gim.morl.replay import RelabellingReplayBuffer
 from gim.morl.rfpb import PolicyStore, Steppingstone, bootstrap, region_name
 from gim.skills.samplers import GimeParams
 from gim.skills.trainer import stream_seed
@@ -43,6 +44,7 @@ class IMMORL(Method):
         self.kappa, self.window = float(m.kappa), int(m.window)
         self.env = self.make_env()
         self.model = self.make_model()
+        self.learning_starts = int(self.model.learning_starts)
         self.current: Steppingstone | None = None  # the policy serving the last preference
         self.last_preference: np.ndarray | None = None
         self.log: list[dict[str, Any]] = []
@@ -53,16 +55,25 @@ class IMMORL(Method):
         return LinearScalarisation(self.recorder, pref)
 
     def optimiser_class(self):
-        from stable_baselines3 import DDPG
+        return PolicyDDPG, {}
 
-        return DDPG, {}
+    reward_key = "vector_reward"  # the info entry whose preference product is a transition's reward
 
     def make_model(self):
         cls, extra = self.optimiser_class()
+        self.relabel = bool(self.cfg.protocol.relabel_replay)
+        if self.relabel:
+            extra = dict(
+                extra,
+                replay_buffer_class=RelabellingReplayBuffer,
+                replay_buffer_kwargs={"n_objectives": self.n_objectives, "info_key": self.reward_key},
+            )
         return make_ddpg(cls, self.env, self.cfg.method.ddpg, stream_seed(self.seed, 22), **extra)
 
     def set_preference(self, preference: np.ndarray) -> None:
         self.env.preference = np.asarray(preference, dtype=np.float64)
+        if self.relabel:
+            self.model.replay_buffer.preference = self.env.preference
 
     # -- Algorithm 1 + 2 per block -----------------------------------------
     def _fresh_policy(self, seed: int) -> None:
@@ -90,11 +101,13 @@ class IMMORL(Method):
 
         self.recorder.unwrapped.rebuild()  # same physics history from every checkpoint on
         self.model.env.seed(seed)
-        self.model.replay_buffer.reset()  # Algorithm 2: initialise the replay buffer
+        m = self.model
+        if self.relabel:  # updates begin at once when the kept buffer already holds learning_starts transitions
+            m.learning_starts = 0 if m.replay_buffer.size() >= self.learning_starts else self.learning_starts
+        else:
+            m.replay_buffer.reset()  # Algorithm 2: initialise the replay buffer
         self.recorder.pop()
-        self.model.learn(
-            total_timesteps=10**9, callback=StopTrainingOnMaxEpisodes(episodes), reset_num_timesteps=True
-        )
+        self.model.learn(total_timesteps=10**9, callback=StopTrainingOnMaxEpisodes(episodes), reset_num_timesteps=True)
         records = self.recorder.pop()
         scal = [float(np.dot(self.last_preference, r.vector_return)) for r in records]
         self.current.returns = (self.current.returns + scal)[-self.window :]
@@ -138,6 +151,8 @@ class IMMORL(Method):
             "log": self.log,
         }
         (folder / "method.json").write_text(json.dumps(meta))
+        if self.relabel:
+            self.model.replay_buffer.save_arrays(folder / "replay.npz")
         torch.save(self.explorer.state_dict(), folder / "explorer.pt")
 
     def load(self, folder: Path) -> None:
@@ -155,6 +170,10 @@ class IMMORL(Method):
         lp = meta["last_preference"]
         self.last_preference = None if lp is None else np.array(lp)
         self.log = meta["log"]
+        if self.relabel:
+            self.model.replay_buffer.load_arrays(folder / "replay.npz")
+            if self.last_preference is not None:
+                self.model.replay_buffer.preference = self.last_preference
         self.explorer.load_state_dict(torch.load(folder / "explorer.pt", weights_only=False))
 
     def coverage_set(self) -> list[dict[str, Any]]:

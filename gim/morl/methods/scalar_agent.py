@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from gim.ddpg import make_ddpg
+from gim.ddpg import PolicyDDPG, make_ddpg
 from gim.envs.wrappers import LinearScalarisation
 from gim.morl.methods.base import EpisodeRecord, EpisodeRecorder
 from gim.skills.trainer import stream_seed
@@ -15,14 +15,12 @@ class ScalarAgent:
     """DDPG whose policy can be (re)started at a weight from given parameters, then learn or be evaluated."""
 
     def __init__(self, cfg, recorder: EpisodeRecorder, seed: int, model_cls=None, wrap=None, **extra) -> None:
-        from stable_baselines3 import DDPG
-
         self.cfg = cfg
         self.seed = int(seed)
         self.recorder = recorder
         n = recorder.unwrapped.reward_space.shape[0]
         self.env = (wrap or LinearScalarisation)(recorder, np.full(n, 1.0 / n))
-        self.model = make_ddpg(model_cls or DDPG, self.env, cfg.method.ddpg, stream_seed(self.seed, 31), **extra)
+        self.model = make_ddpg(model_cls or PolicyDDPG, self.env, cfg.method.ddpg, stream_seed(self.seed, 31), **extra)
 
     def start(self, weight: np.ndarray, params: dict | None, seed_parts: tuple[int, ...]) -> None:
         """A fresh actor-critic (loaded from ``params`` when given) serving ``weight``."""

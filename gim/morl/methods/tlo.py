@@ -22,10 +22,11 @@ import numpy as np
 import torch as th
 import torch.nn.functional as F
 from stable_baselines3 import DDPG
-from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.utils import polyak_update
 
+from gim.ddpg import ActsFromTheStart
 from gim.morl.methods.base import Method
+from gim.morl.replay import VectorRewardReplayBuffer
 
 
 def tlo_key(q: np.ndarray, thresholds: list[float], order: list[int]) -> tuple[float, ...]:
@@ -70,29 +71,12 @@ def tlo_value_iteration(model, states, n_actions: int, thresholds, order, iterat
     return {s: tlo_greedy([q[(s, a)] for a in range(n_actions)], thresholds, order) for s in states}
 
 
-class VectorRewardReplayBuffer(ReplayBuffer):
-    """SB3's replay buffer plus each transition's vector reward (from ``info['vector_reward']``)."""
-
-    def __init__(self, *args, n_objectives: int = 2, **kwargs) -> None:
-        super().__init__(*args, **kwargs)
-        self.vector_rewards = np.zeros((self.buffer_size, self.n_envs, n_objectives), dtype=np.float32)
-
-    def add(self, obs, next_obs, action, reward, done, infos) -> None:
-        pos = self.pos
-        super().add(obs, next_obs, action, reward, done, infos)
-        self.vector_rewards[pos] = np.array([info["vector_reward"] for info in infos])
-
-    def _get_samples(self, batch_inds, env=None):
-        data = super()._get_samples(batch_inds, env)
-        vec = self.to_torch(self.vector_rewards[batch_inds, 0, :])
-        return data._replace(rewards=vec)
-
-
-class TLODDPG(DDPG):
+class TLODDPG(ActsFromTheStart, DDPG):
     """DDPG with a vector critic (one SB3 critic head per objective) and the TLO actor objective."""
 
-    def __init__(self, policy, env, n_objectives: int = 2, primary: int = 0, threshold: float = 0.0,
-                 c: float = 0.01, **kwargs) -> None:
+    def __init__(
+        self, policy, env, n_objectives: int = 2, primary: int = 0, threshold: float = 0.0, c: float = 0.01, **kwargs
+    ) -> None:
         self.n_objectives, self.primary, self.threshold, self.c = int(n_objectives), int(primary), float(threshold), c
         kwargs.setdefault("policy_kwargs", {})
         kwargs["policy_kwargs"] = dict(kwargs["policy_kwargs"], n_critics=self.n_objectives)
@@ -137,8 +121,15 @@ class TLO(Method):
         sc = cfg.scenario
         self.primary = int(sc.tlo_objective)
         self.thresholds = [float(t) for t in sc.tlo_thresholds] or [0.0]
-        self.agent = ScalarAgent(cfg, self.recorder, seed, model_cls=TLODDPG, n_objectives=self.n_objectives,
-                                 primary=self.primary, c=float(cfg.method.c))
+        self.agent = ScalarAgent(
+            cfg,
+            self.recorder,
+            seed,
+            model_cls=TLODDPG,
+            n_objectives=self.n_objectives,
+            primary=self.primary,
+            c=float(cfg.method.c),
+        )
         self.members: dict[int, dict[str, Any]] = {}  # threshold index -> {"value", "params"}
 
     def n_train_blocks(self) -> int:
@@ -195,8 +186,11 @@ class TLO(Method):
             {
                 "name": f"tau={self.thresholds[k]:g}",
                 "params": {n: v for n, v in m["params"].items() if n.startswith("actor.")},
-                "meta": {"region": [self.primary, self.thresholds[k]], "threshold": self.thresholds[k],
-                         "value": m["value"]},
+                "meta": {
+                    "region": [self.primary, self.thresholds[k]],
+                    "threshold": self.thresholds[k],
+                    "value": m["value"],
+                },
             }
             for k, m in sorted(self.members.items())
         ]

@@ -1,0 +1,70 @@
+"""Replay buffers that keep each transition's vector reward.
+
+``VectorRewardReplayBuffer`` hands the vector to the learner (TLO's vector
+critic).  ``RelabellingReplayBuffer`` hands it back scalarised with the
+preference being served now, so experience gathered under one preference
+keeps teaching after the preference changes.
+
+Project choice (``protocol.relabel_replay``, on except at the paper budget):
+the paper's Algorithm 2 starts every HDDPG call with an empty replay buffer.
+With the paper's 25-episode preference blocks that leaves thousands of
+transitions per block; at the default budget's few episodes per block it left
+the critic almost nothing (a 2-episode test block never reached
+``learning_starts``).  DDPG is off-policy and the reward is linear in the
+preference, so relabelling old transitions with the current ``P`` is exact.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from stable_baselines3.common.buffers import ReplayBuffer
+
+_ARRAYS = ("observations", "next_observations", "actions", "rewards", "dones", "timeouts", "vector_rewards")
+
+
+class VectorRewardReplayBuffer(ReplayBuffer):
+    """SB3's replay buffer plus each transition's vector reward (``info[info_key]``)."""
+
+    def __init__(self, *args, n_objectives: int = 2, info_key: str = "vector_reward", **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.info_key = info_key
+        self.vector_rewards = np.zeros((self.buffer_size, self.n_envs, n_objectives), dtype=np.float32)
+
+    def add(self, obs, next_obs, action, reward, done, infos) -> None:
+        pos = self.pos
+        super().add(obs, next_obs, action, reward, done, infos)
+        self.vector_rewards[pos] = np.array([info[self.info_key] for info in infos])
+
+    def _get_samples(self, batch_inds, env=None):
+        data = super()._get_samples(batch_inds, env)
+        vec = self.to_torch(self.vector_rewards[batch_inds, 0, :])
+        return data._replace(rewards=vec)
+
+    # -- checkpoints without pickle ---------------------------------------
+    def save_arrays(self, path: Path) -> None:
+        n = self.size()
+        arrays = {k: getattr(self, k)[:n] if not self.full else getattr(self, k) for k in _ARRAYS}
+        np.savez(path, pos=self.pos, full=self.full, **arrays)
+
+    def load_arrays(self, path: Path) -> None:
+        with np.load(path, allow_pickle=False) as z:
+            for k in _ARRAYS:
+                a = z[k]
+                getattr(self, k)[: len(a)] = a
+            self.pos, self.full = int(z["pos"]), bool(z["full"])
+
+
+class RelabellingReplayBuffer(VectorRewardReplayBuffer):
+    """Samples carry ``preference . vector_reward``: the reward under the preference served now."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        n = self.vector_rewards.shape[2]
+        self.preference = np.full(n, 1.0 / n)
+
+    def _get_samples(self, batch_inds, env=None):
+        data = ReplayBuffer._get_samples(self, batch_inds, env)
+        scal = self.vector_rewards[batch_inds, 0, :].astype(np.float64) @ self.preference
+        return data._replace(rewards=self.to_torch(scal.astype(np.float32).reshape(-1, 1)))
