@@ -160,6 +160,7 @@ class DDPGConfig:
     gradient_steps: int = 1
     ou_sigma: float = 0.2  # Ornstein-Uhlenbeck exploration noise
     ou_theta: float = 0.15
+    ou_dt: float = 1e-2  # SB3's (and OpenAI baselines') time step of the OU process
 
 
 @dataclass
@@ -253,7 +254,7 @@ class RFPBMethodConfig(MethodConfig):
     window: int = 20  # W, the returns window of beta
     explorer: ExplorerConfig = field(default_factory=ExplorerConfig)
     # the replay buffer starts empty at every preference block (Algorithm 2), so it need not be large
-    ddpg: DDPGConfig = field(default_factory=lambda: DDPGConfig(learning_starts=100, buffer_size=20_000))
+    ddpg: DDPGConfig = field(default_factory=lambda: DDPGConfig(learning_starts=100, buffer_size=20_000, ou_dt=1.0))
 
 
 @dataclass
@@ -300,7 +301,7 @@ class OLSConfig(MethodConfig):
     name: str = "ols"
     epsilon: float = 1e-3  # stop when no corner weight can improve more
     online_learning: bool = False  # testing: serve the best w . V member without learning
-    ddpg: DDPGConfig = field(default_factory=lambda: DDPGConfig(learning_starts=100, buffer_size=20_000))
+    ddpg: DDPGConfig = field(default_factory=lambda: DDPGConfig(learning_starts=100, buffer_size=20_000, ou_dt=1.0))
 
 
 @dataclass
@@ -310,7 +311,7 @@ class TLOConfig(MethodConfig):
     name: str = "tlo"
     c: float = 0.01  # actor objective min(Q_primary, tau) + c * Q_secondary
     online_learning: bool = False
-    ddpg: DDPGConfig = field(default_factory=lambda: DDPGConfig(learning_starts=100, buffer_size=20_000))
+    ddpg: DDPGConfig = field(default_factory=lambda: DDPGConfig(learning_starts=100, buffer_size=20_000, ou_dt=1.0))
 
 
 @dataclass

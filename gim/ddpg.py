@@ -38,7 +38,10 @@ def make_ddpg(cls, env, d, seed: int, **extra):
 
     n_act = env.action_space.shape[0]
     noise = OrnsteinUhlenbeckActionNoise(
-        mean=np.zeros(n_act), sigma=float(d.ou_sigma) * np.ones(n_act), theta=float(d.ou_theta)
+        mean=np.zeros(n_act),
+        sigma=float(d.ou_sigma) * np.ones(n_act),
+        theta=float(d.ou_theta),
+        dt=float(d.ou_dt),
     )
     model = cls(
         "MlpPolicy",

@@ -1,3 +1,7 @@
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
@@ -50,3 +54,23 @@ FORWARD = [1.0, 1.0, 1.0, 1.0]
 
 
 __all__ = ["ArenaEnv", "ResourceGatheringEnv", "SearchRescueEnv", "TreasureSearchEnv"]
+
+
+def run_sweep(tmp_path, *args, timeout=300):
+    """``python -m gim.cli ARGS runs_dir=tmp_path`` against a fresh SQLite store; returns (parents, children)."""
+    import mlflow
+
+    uri = f"sqlite:///{tmp_path}/mlflow.db"
+    out = subprocess.run(
+        [sys.executable, "-m", "gim.cli", *args, f"runs_dir={tmp_path}"],
+        capture_output=True,
+        text=True,
+        env=dict(os.environ, MLFLOW_TRACKING_URI=uri),
+        timeout=timeout,
+    )
+    assert out.returncode == 0, out.stderr
+    mlflow.set_tracking_uri(uri)
+    runs = mlflow.search_runs(experiment_names=["gim-morl"], output_format="list")
+    parents = [r for r in runs if "mlflow.parentRunId" not in r.data.tags]
+    children = [r for r in runs if "mlflow.parentRunId" in r.data.tags]
+    return parents, children

@@ -22,6 +22,8 @@ from gim.morl.rfpb import PolicyStore, Steppingstone, bootstrap, fuzzy_membershi
 from gim.skills.library import SkillLibrary, actor_network
 from gim.skills.rewards import SKILL_NAMES
 
+from conftest import run_sweep
+
 LOW, MED, HIGH = 0, 1, 2
 
 
@@ -284,33 +286,8 @@ def test_a_killed_morl_run_resumes_to_the_same_results(tmp_path):
 
 
 def test_a_morl_sweep_of_two_seeds_records_two_children_under_one_parent(tmp_path):
-    import mlflow
-
-    uri = f"sqlite:///{tmp_path}/mlflow.db"
-    out = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "gim.cli",
-            "morl",
-            "run",
-            "-m",
-            "seed=0,1",
-            "method=im_morl",
-            "scenario=ts",
-            "hydra/launcher=joblib",
-            f"runs_dir={tmp_path}",
-        ],
-        capture_output=True,
-        text=True,
-        env=dict(os.environ, MLFLOW_TRACKING_URI=uri),
-        timeout=300,
-    )
-    assert out.returncode == 0, out.stderr
-    mlflow.set_tracking_uri(uri)
-    runs = mlflow.search_runs(experiment_names=["gim-morl"], output_format="list")
-    parents = [r for r in runs if "mlflow.parentRunId" not in r.data.tags]
-    children = [r for r in runs if "mlflow.parentRunId" in r.data.tags]
+    args = ("morl", "run", "-m", "seed=0,1", "method=im_morl", "scenario=ts", "hydra/launcher=joblib")
+    parents, children = run_sweep(tmp_path, *args)
     assert len(parents) == 1 and parents[0].info.run_name == "morl-sweep"
     assert sorted(c.data.params["seed"] for c in children) == ["0", "1"]
     assert {c.data.tags["mlflow.parentRunId"] for c in children} == {parents[0].info.run_id}
@@ -330,37 +307,10 @@ def test_a_new_preference_in_the_outgoing_policys_region_keeps_that_policy():
 
 
 def test_a_submitit_local_sweep_records_both_runs(tmp_path):
-    import mlflow
-
-    uri = f"sqlite:///{tmp_path}/mlflow.db"
-    out = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "gim.cli",
-            "morl",
-            "run",
-            "-m",
-            "seed=0,1",
-            "method=im_morl",
-            "scenario=rg",
-            "hydra/launcher=submitit_local",
-            f"runs_dir={tmp_path}",
-        ],
-        capture_output=True,
-        text=True,
-        env=dict(os.environ, MLFLOW_TRACKING_URI=uri),
-        timeout=400,
-    )
-    assert out.returncode == 0, out.stderr
+    args = ("morl", "run", "-m", "seed=0,1", "method=im_morl", "scenario=rg", "hydra/launcher=submitit_local")
+    _, children = run_sweep(tmp_path, *args, timeout=400)
     for seed in (0, 1):
         assert (tmp_path / "morl" / "rg" / "stationary" / "im_morl" / f"seed{seed}" / "summary.json").is_file()
-    mlflow.set_tracking_uri(uri)
-    children = [
-        r
-        for r in mlflow.search_runs(experiment_names=["gim-morl"], output_format="list")
-        if "mlflow.parentRunId" in r.data.tags
-    ]
     assert sorted(c.data.params["seed"] for c in children) == ["0", "1"]
 
 
@@ -392,3 +342,45 @@ def test_random_skill_picking_trains_nothing_and_serves_every_preference(tmp_pat
     df = pd.read_csv(tmp_path / "morl" / "ts" / "stationary" / "random_skills" / "seed0" / "episodes.csv")
     assert (df.phase == "train").sum() == 0 and (df.phase == "test").sum() == 10
     assert s["sum_of_median_rewards"] == pytest.approx(df.scalarised.sum())  # one episode per preference
+
+
+def test_the_relabelling_buffer_scalarises_with_the_preference_served_now(tmp_path):
+    from gim.morl.replay import RelabellingReplayBuffer
+
+    obs, act = gym.spaces.Box(-1, 1, (3,)), gym.spaces.Box(-1, 1, (1,))
+    buf = RelabellingReplayBuffer(10, obs, act, device="cpu", n_objectives=2)
+    vectors = [np.array([-1.0, 0.0]), np.array([-2.0, 8.2]), np.array([-0.5, 23.7])]
+    for i, v in enumerate(vectors):
+        o = np.full((1, 3), i, dtype=np.float32)
+        buf.add(o, o + 1, np.zeros((1, 1)), np.array([99.0]), np.array([False]), [{"vector_reward": v}])
+    buf.preference = np.array([0.25, 0.75])
+    data = buf._get_samples(np.array([0, 1, 2]))
+    np.testing.assert_allclose(data.rewards.numpy().ravel(), [-0.25, 5.65, 17.65], rtol=1e-6)
+    buf.preference = np.array([1.0, 0.0])  # the same transitions under another preference
+    np.testing.assert_allclose(buf._get_samples(np.array([1])).rewards.numpy().ravel(), [-2.0])
+    buf.save_arrays(tmp_path / "replay.npz")
+    again = RelabellingReplayBuffer(10, obs, act, device="cpu", n_objectives=2)
+    again.load_arrays(tmp_path / "replay.npz")
+    assert again.size() == 3 and again.pos == 3
+    np.testing.assert_array_equal(again.vector_rewards[:3, 0], np.stack(vectors).astype(np.float32))
+    np.testing.assert_array_equal(again.observations[:3], buf.observations[:3])
+
+
+def test_phase_2_learners_act_with_their_policy_before_learning_starts():
+    from stable_baselines3 import DDPG
+
+    from gim.ddpg import PolicyDDPG
+
+    def actions(cls):
+        env = gym.make("Pendulum-v1")
+        model = cls("MlpPolicy", env, learning_starts=1000, seed=0, device="cpu", policy_kwargs={"net_arch": [8]})
+        model.learn(30)
+        n = model.replay_buffer.size()
+        stored = model.replay_buffer.actions[:n, 0]
+        own = model.policy.scale_action(model.predict(model.replay_buffer.observations[:n, 0], deterministic=True)[0])
+        return stored, own
+
+    stored, own = actions(PolicyDDPG)  # no action noise: every stored action is the actor's
+    np.testing.assert_allclose(stored, own, atol=1e-6)
+    stored, own = actions(DDPG)  # SB3's warm-up: uniform random actions
+    assert not np.allclose(stored, own, atol=1e-3)

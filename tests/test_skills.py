@@ -21,6 +21,8 @@ from gim.skills.env import SkillEnv, view_side
 from gim.skills.library import SkillLibrary, actor_network
 from gim.skills.samplers import GimeSampler, RandomSampler, predictor_network
 
+from conftest import run_sweep
+
 FAR = np.full(16, 1.0)
 
 
@@ -237,36 +239,23 @@ def test_compose_budget_sets_the_skill_cycle():
 
 
 def test_a_joblib_sweep_records_two_child_runs_under_one_parent(tmp_path):
-    import mlflow
-
-    uri = f"sqlite:///{tmp_path}/mlflow.db"
-    out = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "gim.cli",
-            "skills",
-            "train",
-            "-m",
-            "seed=0,1",
-            "sampler=random",
-            "skill_learning.cycles=1",
-            "hydra/launcher=joblib",
-            f"runs_dir={tmp_path}",
-        ],
-        capture_output=True,
-        text=True,
-        env=dict(os.environ, MLFLOW_TRACKING_URI=uri),
-        timeout=300,
-    )
-    assert out.returncode == 0, out.stderr
-    mlflow.set_tracking_uri(uri)
-    runs = mlflow.search_runs(experiment_names=["gim-morl"], output_format="list")
-    parents = [r for r in runs if "mlflow.parentRunId" not in r.data.tags]
-    children = [r for r in runs if "mlflow.parentRunId" in r.data.tags]
+    args = ("skills", "train", "-m", "seed=0,1", "sampler=random", "skill_learning.cycles=1", "hydra/launcher=joblib")
+    parents, children = run_sweep(tmp_path, *args)
     assert len(parents) == 1 and len(children) == 2
     assert {c.data.tags["mlflow.parentRunId"] for c in children} == {parents[0].info.run_id}
     assert sorted(c.data.params["seed"] for c in children) == ["0", "1"]
     assert all(c.info.status == "FINISHED" for c in children)
     for seed in (0, 1):
         assert (tmp_path / "skills" / "random" / f"seed{seed}" / "library" / "manifest.json").is_file()
+
+
+def test_gime_practises_every_skill_once_before_its_q_learner_chooses():
+    g = GimeSampler(10, seed=3)
+    first = []
+    for _ in range(10):
+        k = g.choose()
+        first.append(k)
+        g.update(k, np.full(10, 0.5))
+    assert sorted(first) == list(range(10)) and first != list(range(10))
+    state = g.state_dict()
+    assert state["visits"] == [1] * 10
