@@ -137,4 +137,21 @@ def test_report_on_an_unreadable_record_is_one_line_exit_2(tmp_path):
 def test_report_rejects_an_unknown_compared_method(tmp_path, name):
     out = _report(tmp_path, tmp_path, "--compare", name)
     assert out.returncode == 2
-    assert out.stderr.strip() == f"gim: error: unknown method '{name}' in --compare; valid: ols, tlo, im-morl"
+    assert (
+        out.stderr.strip()
+        == f"gim: error: unknown method '{name}' in --compare; valid: ols, tlo, im-morl, random-skills"
+    )
+
+
+def test_random_skills_is_compared_but_kept_out_of_the_papers_claims(tmp_path):
+    runs = tmp_path / "records"
+    _write_records(runs, methods=("gim_morl", "im_morl", "random_skills"))
+    out = _report(tmp_path, runs, "--compare", "im-morl,random-skills")
+    assert out.returncode == 0, out.stderr
+    md = (tmp_path / "out" / "report.md").read_text()
+    assert md.count("| TS | random skills | ") == 2  # its own rows in both groups' tables
+    check = "(project check, not the paper's) stationary TS: GIM-MORL above random skill picking"
+    row = next(line for line in md.splitlines() if check in line)
+    assert "higher on 6 of 6 seeds" in row and row.endswith("| reproduced |")
+    # the paper's "GIM-MORL significantly best" claims count the paper's methods only
+    assert "GIM-MORL higher on SAR, TS, RG" in md

@@ -29,7 +29,8 @@ from gim.skills.rewards import SKILL_NAMES
 OURS = "gim_morl"
 SCENARIOS = ("sar", "ts", "rg")
 GROUPS = ("stationary", "nonstationary")
-LABEL = {"gim_morl": "GIM-MORL", "im_morl": "IM-MORL", "ols": "OLS", "tlo": "TLO"}
+LABEL = {"gim_morl": "GIM-MORL", "im_morl": "IM-MORL", "ols": "OLS", "tlo": "TLO", "random_skills": "random skills"}
+PAPER_METHODS = ("gim_morl", "im_morl", "ols", "tlo")  # the paper's claims are about these; random skills is ours
 PAPER_NONSTATIONARY_GAIN = {"sar": 57.0, "ts": 30.0, "rg": 65.0}
 PAPER_HV_GAIN = 50.0
 
@@ -38,7 +39,7 @@ def method_key(name: str) -> str:
     """``im-morl`` / ``IM-MORL`` / ``im_morl`` -> ``im_morl``."""
     key = name.strip().lower().replace("-", "_")
     if key not in LABEL:
-        raise UserError(f"unknown method '{name}' in --compare; valid: ols, tlo, im-morl")
+        raise UserError(f"unknown method '{name}' in --compare; valid: ols, tlo, im-morl, random-skills")
     return key
 
 
@@ -390,6 +391,8 @@ def build_report(
                     )
             md.append("")
         claims += _phase2_claims(df, stats, methods)
+        if "random_skills" in methods:
+            claims += _random_skills_claims(df, stats)
     md += ["## Missing methods and runs", ""]
     md += [f"- {m}" for m in missing] if missing else ["None: every expected method and seed is present."]
     md += ["", "## Paper vs this run", "", "| the paper's claim | this run | verdict |", "| --- | --- | --- |"]
@@ -407,9 +410,37 @@ def _mean(df, m, scen, group, col):
     return float(part.mean()) if len(part) else np.nan
 
 
+def _random_skills_claims(df, stats) -> list[dict]:
+    """The project's sanity check (not a paper claim): GIM-MORL's policies beat picking skills at random."""
+    out = []
+    for group in GROUPS:
+        for scen in SCENARIOS:
+            row = stats.get((group, scen), ({}, {}))[0].get("random_skills")
+            if row is None:
+                continue
+            ours, theirs = (
+                _per_seed(df, OURS, scen, group, "sum_median"),
+                _per_seed(df, "random_skills", scen, group, "sum_median"),
+            )
+            pairs = sorted(set(ours) & set(theirs))
+            wins = sum(ours[s] > theirs[s] for s in pairs)
+            out.append(
+                {
+                    "claim": f"(project check, not the paper's) {group} {scen.upper()}: GIM-MORL above random skill "
+                    "picking on the sum of median rewards",
+                    "measured": f"{_fmt(row['mean_ours'])} vs {_fmt(row['mean_theirs'])}; higher on {wins} of "
+                    f"{len(pairs)} seeds; Holm p {_fmt(row['p_holm'], 3)}",
+                    "verdict": wins == len(pairs) and len(pairs) > 0,
+                }
+            )
+    return out
+
+
 def _phase2_claims(df, stats, methods) -> list[dict]:
     claims = []
-    has = set(df.method)
+    methods = [m for m in methods if m in PAPER_METHODS]
+    stats = {k: tuple({m: r for m, r in t.items() if m in PAPER_METHODS} for t in v) for k, v in stats.items()}
+    has = set(df.method) & set(PAPER_METHODS)
     if {"ols", "tlo"} <= has:
         tops, ok = [], True
         for scen in SCENARIOS:
