@@ -496,13 +496,15 @@ def _phase2_claims(df, stats, methods) -> list[dict]:
             )
         )
     if hv_gains:
-        g = float(np.mean([x for x, _ in hv_gains]))
+        defined = [x for x, _ in hv_gains if np.isfinite(x)]  # n/a where every method's hypervolume is 0
+        g = float(np.mean(defined)) if defined else np.nan
         sig = all(s for _, s in hv_gains)
         claims.append(
             {
                 "claim": f"non-stationary: GIM-MORL significantly best on hypervolume, by {PAPER_HV_GAIN:.0f} % "
                 "on average over the scenarios",
-                "measured": f"{g:.1f} % on average; significant in every scenario: {sig}",
+                "measured": f"{_fmt(g, 1)} % on average over {len(defined)} of {len(hv_gains)} scenarios "
+                f"(the rest: every hypervolume 0); significant in every scenario: {sig}",
                 "verdict": sig and g > 0,
             }
         )
