@@ -3,8 +3,10 @@
 Training phase: blocks of ``episodes_per_preference`` episodes; before each,
 the explorer picks a preference and RFPB (Algorithm 1) bootstraps the policy
 for it from the steppingstone store; the optimiser then learns on the
-scalarised reward ``P . r`` with an empty replay buffer (Algorithm 2's
-initialisation).  Testing phase: the same, online, with the test preference.
+scalarised reward ``P . r``, its replay buffer either emptied (Algorithm 2's
+initialisation, ``protocol.relabel_replay=false``) or kept with every reward
+relabelled for ``P`` (the project's default, ``gim/morl/replay.py``).
+Testing phase: the same, online, with the test preference.
 """
 
 from __future__ import annotations
