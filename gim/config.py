@@ -160,7 +160,7 @@ class DDPGConfig:
     gradient_steps: int = 1
     ou_sigma: float = 0.2  # Ornstein-Uhlenbeck exploration noise
     ou_theta: float = 0.15
-    ou_dt: float = 1e-2  # SB3's (and OpenAI baselines') time step of the OU process
+    ou_dt: float = 1e-2  # the OU process's time step: SB3's default here; phase 2 uses the paper's 1 per step
 
 
 @dataclass

@@ -183,10 +183,8 @@ def run_protocol(cfg: DictConfig, progress: bool = True) -> dict:
 def _hash_of_run(cfg: DictConfig) -> str:
     import hashlib
 
-    keys = {
-        k: OmegaConf.to_container(cfg, resolve=True)[k]
-        for k in ("seed", "stationary", "scenario", "method", "protocol", "env")
-    }
+    full = OmegaConf.to_container(cfg, resolve=True)  # resolved against the root (${budget.*} interpolations)
+    keys = {k: full[k] for k in ("seed", "stationary", "scenario", "method", "protocol", "env")}
     keys["skills"] = str(cfg.skills)
     text = json.dumps(keys, sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
