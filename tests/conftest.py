@@ -56,13 +56,16 @@ FORWARD = [1.0, 1.0, 1.0, 1.0]
 __all__ = ["ArenaEnv", "ResourceGatheringEnv", "SearchRescueEnv", "TreasureSearchEnv"]
 
 
+GIM_CLI = (sys.executable, "-m", "gim.cli")  # the CLI as a subprocess, with this interpreter
+
+
 def run_sweep(tmp_path, *args, timeout=300):
     """``python -m gim.cli ARGS runs_dir=tmp_path`` against a fresh SQLite store; returns (parents, children)."""
     import mlflow
 
     uri = f"sqlite:///{tmp_path}/mlflow.db"
     out = subprocess.run(
-        [sys.executable, "-m", "gim.cli", *args, f"runs_dir={tmp_path}"],
+        [*GIM_CLI, *args, f"runs_dir={tmp_path}"],
         capture_output=True,
         text=True,
         env=dict(os.environ, MLFLOW_TRACKING_URI=uri),

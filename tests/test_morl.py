@@ -4,7 +4,6 @@ import json
 import os
 import signal
 import subprocess
-import sys
 import time
 
 import gymnasium as gym
@@ -22,7 +21,7 @@ from gim.morl.rfpb import PolicyStore, Steppingstone, bootstrap, fuzzy_membershi
 from gim.skills.library import SkillLibrary, actor_network
 from gim.skills.rewards import SKILL_NAMES
 
-from conftest import run_sweep
+from conftest import GIM_CLI, run_sweep
 
 LOW, MED, HIGH = 0, 1, 2
 
@@ -187,9 +186,7 @@ def test_bad_morl_input_is_one_line_exit_2_and_leaves_nothing(tmp_path, override
     constant_library(tmp_path)
     runs = tmp_path / "runs"
     cmd = [
-        sys.executable,
-        "-m",
-        "gim.cli",
+        *GIM_CLI,
         "morl",
         "run",
         "scenario=ts",
@@ -242,9 +239,7 @@ def test_smoke_protocol_finishes_everywhere(tmp_path, monkeypatch, scenario, sta
 
 def _morl(runs, *extra, kill_after_block=None):
     cmd = [
-        sys.executable,
-        "-m",
-        "gim.cli",
+        *GIM_CLI,
         "morl",
         "run",
         "scenario=ts",

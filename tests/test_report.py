@@ -3,25 +3,16 @@
 import json
 import os
 import subprocess
-import sys
 
 import numpy as np
 import pytest
 
+from gim.config import PAPER_TEST_PREFERENCES
 from gim.skills.rewards import SKILL_NAMES
 
-PREFS = [
-    [0.66, 0.34],
-    [0.33, 0.67],
-    [0.28, 0.72],
-    [0.54, 0.46],
-    [0.68, 0.32],
-    [0.44, 0.56],
-    [0.88, 0.12],
-    [0.65, 0.35],
-    [0.48, 0.52],
-    [0.71, 0.29],
-]
+from conftest import GIM_CLI
+
+PREFS = PAPER_TEST_PREFERENCES  # synthetic records carry the paper's ten test preferences
 
 
 def _write_records(root, methods=("gim_morl", "im_morl"), seeds=range(6)):
@@ -63,9 +54,7 @@ def _report(tmp_path, runs, *extra):
     env = dict(os.environ, MLFLOW_TRACKING_URI=f"sqlite:///{tmp_path}/mlflow.db")
     return subprocess.run(
         [
-            sys.executable,
-            "-m",
-            "gim.cli",
+            *GIM_CLI,
             "report",
             "--runs",
             str(runs),

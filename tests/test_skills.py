@@ -4,7 +4,6 @@ import json
 import os
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -21,7 +20,7 @@ from gim.skills.env import SkillEnv, view_side
 from gim.skills.library import SkillLibrary, actor_network
 from gim.skills.samplers import GimeSampler, RandomSampler, predictor_network
 
-from conftest import run_sweep
+from conftest import GIM_CLI, run_sweep
 
 FAR = np.full(16, 1.0)
 
@@ -166,7 +165,7 @@ def test_library_with_mismatched_spaces_is_refused(tmp_path):
 
 def test_cli_refuses_a_corrupt_or_mismatched_library_with_exit_code_2(tmp_path):
     _, folder = _library(tmp_path)
-    gim = [sys.executable, "-m", "gim.cli"]
+    gim = list(GIM_CLI)
     cmd = [*gim, "skills", "show", str(folder), "env.camera.format=image"]
     out = subprocess.run(cmd, capture_output=True, text=True)
     assert out.returncode == 2
@@ -184,7 +183,7 @@ def test_cli_refuses_a_corrupt_or_mismatched_library_with_exit_code_2(tmp_path):
 
 
 def _train(runs_dir: Path, *extra: str, kill_after_cycle: int | None = None):
-    cmd = [sys.executable, "-m", "gim.cli", "skills", "train", f"runs_dir={runs_dir}", "seed=3", "sampler=gime", *extra]
+    cmd = [*GIM_CLI, "skills", "train", f"runs_dir={runs_dir}", "seed=3", "sampler=gime", *extra]
     env = dict(os.environ, MLFLOW_TRACKING_URI=f"sqlite:///{runs_dir}/mlflow.db")
     if kill_after_cycle is None:
         return subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=300)
@@ -224,7 +223,7 @@ def test_a_killed_run_resumes_to_the_same_library_and_metrics(tmp_path):
 
 def test_bad_sampler_is_one_line_exit_2_and_writes_nothing(tmp_path):
     out = subprocess.run(
-        [sys.executable, "-m", "gim.cli", "skills", "train", "sampler=curious", f"runs_dir={tmp_path}/r"],
+        [*GIM_CLI, "skills", "train", "sampler=curious", f"runs_dir={tmp_path}/r"],
         capture_output=True,
         text=True,
     )

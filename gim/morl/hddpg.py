@@ -51,7 +51,7 @@ class SkillExecution(gym.Wrapper):
 
     def step(self, action):
         skill = decode_skill(np.asarray(action).reshape(-1)[0], len(self.library.names))
-        total, discount = 0.0, 1.0
+        discount = 1.0
         vector = discounted_vector = None
         obs = self._obs
         terminated = truncated = False
@@ -62,13 +62,13 @@ class SkillExecution(gym.Wrapper):
             vector = r if vector is None else vector + r
             d = discount * np.asarray(r, dtype=np.float64)
             discounted_vector = d if discounted_vector is None else discounted_vector + d
-            total += discount * scalarise(r, self.preference)
             discount *= self.gamma
             steps += 1
             if terminated or truncated:
                 break
         self._obs = obs
-        # the transition's reward is preference . discounted_vector_reward (a relabelling buffer's input)
+        # the transition's reward: preference . the skill's discounted vector (what a relabelling buffer recomputes)
+        total = scalarise(discounted_vector, self.preference)
         info = dict(
             info, skill=skill, skill_steps=steps, vector_reward=vector, discounted_vector_reward=discounted_vector
         )

@@ -44,8 +44,7 @@ class VectorRewardReplayBuffer(ReplayBuffer):
 
     # -- checkpoints without pickle ---------------------------------------
     def save_arrays(self, path: Path) -> None:
-        n = self.size()
-        arrays = {k: getattr(self, k)[:n] if not self.full else getattr(self, k) for k in _ARRAYS}
+        arrays = {k: getattr(self, k)[: self.size()] for k in _ARRAYS}  # size() is buffer_size once full
         np.savez(path, pos=self.pos, full=self.full, **arrays)
 
     def load_arrays(self, path: Path) -> None:

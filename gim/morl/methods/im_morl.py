@@ -44,6 +44,7 @@ class IMMORL(Method):
         self.explorer = PreferenceExplorer(stream_seed(self.seed, 21), GimeParams(**e), step=step)
         self.store = PolicyStore(self.n_objectives)
         self.kappa, self.window = float(m.kappa), int(m.window)
+        self.relabel = bool(cfg.protocol.relabel_replay)
         self.env = self.make_env()
         self.model = self.make_model()
         self.learning_starts = int(self.model.learning_starts)
@@ -63,7 +64,6 @@ class IMMORL(Method):
 
     def make_model(self):
         cls, extra = self.optimiser_class()
-        self.relabel = bool(self.cfg.protocol.relabel_replay)
         if self.relabel:
             extra = dict(
                 extra,
