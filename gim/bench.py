@@ -71,6 +71,7 @@ def bench_skills(overrides: list[str], episodes: int = 4) -> dict:
     from stable_baselines3 import DDPG
     from stable_baselines3.common.noise import OrnsteinUhlenbeckActionNoise
 
+    from gim.ddpg import quiet_logger
     from gim.skills.env import SkillEnv
     from gim.skills.trainer import SkillTrainer
 
@@ -103,6 +104,7 @@ def bench_skills(overrides: list[str], episodes: int = 4) -> dict:
         seed=0,
         device="cpu",
     )
+    plain.set_logger(quiet_logger())
     plain.learn(int(cfg.env.sim.episode_steps))
     start = time.perf_counter()
     plain.learn(steps, reset_num_timesteps=False)

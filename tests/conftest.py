@@ -20,6 +20,12 @@ FAR_CORNERS = [
 ]
 
 
+@pytest.fixture(autouse=True, scope="session")
+def _sb3_logs_in_a_temporary_folder(tmp_path_factory):
+    """Tests that build SB3 models directly get SB3's default logger; keep its folders out of /tmp."""
+    os.environ["SB3_LOGDIR"] = str(tmp_path_factory.mktemp("sb3"))
+
+
 @pytest.fixture
 def make():
     """Build envs and close them after the test."""

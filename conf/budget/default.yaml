@@ -1,5 +1,5 @@
 # @package _global_
-# the whole pipeline on a 2-core machine in about two hours
+# the whole pipeline on a 2-core machine in about an hour and a half
 budget:
   name: default
   bench_steps: 2000
@@ -14,7 +14,7 @@ skill_learning:
     buffer_size: 30000
 protocol:
   train_episodes: 40
-  test_episodes: 2
+  test_episodes: 5      # a median of 5 episodes per test preference (of 2 it is a mean)
   episodes_per_preference: 8
   eval_episodes: 2
 env:

@@ -26,7 +26,7 @@ import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf
 
-from gim.ddpg import make_ddpg
+from gim.ddpg import make_ddpg, quiet_logger
 from gim.errors import UserError
 from gim.evaluation.metrics import exploration_ratio, success_ratio_last_cycles
 from gim.skills.env import SkillEnv
@@ -105,6 +105,7 @@ class SkillTrainer:
             k = int(k_str)
             model = self._ddpg.load(str(self.ckpt / f"{stem}.zip"), env=self.envs[k], device="cpu")
             model.load_replay_buffer(str(self.ckpt / f"{stem}.buffer.pkl"))
+            model.set_logger(quiet_logger())  # load() forgets it
             self.models[k] = model
             self.files[k] = stem
         self.sampler.load_state_dict(torch.load(self.ckpt / state["sampler"], weights_only=False))
