@@ -41,19 +41,35 @@ def flat_params(cfg: DictConfig | Mapping[str, Any], prefix: str = "") -> dict[s
     return out
 
 
+@contextmanager
+def _store_lock(uri: str, runs_dir: str | Path) -> Iterator[None]:
+    """For a SQLite store, one process at a time (MLflow migrates a new database's schema on first use, and two
+    processes doing that at once leave one of them failing with an alembic error)."""
+    if not uri.startswith("sqlite:"):
+        yield
+        return
+    import fcntl
+
+    with open(Path(runs_dir).resolve() / ".mlflow.lock", "w") as f:
+        fcntl.flock(f, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(f, fcntl.LOCK_UN)
+
+
 def ensure_experiment(name: str, runs_dir: str | Path) -> str:
-    """Create the experiment once (before parallel workers start); return its id."""
+    """Create the experiment once (safe when several processes start on a fresh store); return its id."""
     import mlflow
 
     _quiet()
-    mlflow.set_tracking_uri(tracking_uri(runs_dir))
-    exp = mlflow.get_experiment_by_name(name)
-    if exp is not None:
-        return exp.experiment_id
-    try:
+    uri = tracking_uri(runs_dir)
+    mlflow.set_tracking_uri(uri)
+    with _store_lock(uri, runs_dir):
+        exp = mlflow.get_experiment_by_name(name)
+        if exp is not None:
+            return exp.experiment_id
         return mlflow.create_experiment(name, artifact_location=str(Path(runs_dir).resolve() / "mlartifacts"))
-    except Exception:  # another worker created it first
-        return mlflow.get_experiment_by_name(name).experiment_id
 
 
 @contextmanager
