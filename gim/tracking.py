@@ -42,15 +42,18 @@ def flat_params(cfg: DictConfig | Mapping[str, Any], prefix: str = "") -> dict[s
 
 
 @contextmanager
-def _store_lock(uri: str, runs_dir: str | Path) -> Iterator[None]:
+def _store_lock(uri: str) -> Iterator[None]:
     """For a SQLite store, one process at a time (MLflow migrates a new database's schema on first use, and two
-    processes doing that at once leave one of them failing with an alembic error)."""
-    if not uri.startswith("sqlite:"):
+    processes doing that at once leave one of them failing with an alembic error).  The lock file sits beside the
+    database."""
+    if not uri.startswith("sqlite:///"):
         yield
         return
     import fcntl
 
-    with open(Path(runs_dir).resolve() / ".mlflow.lock", "w") as f:
+    lock = Path(uri[len("sqlite:///") :] + ".lock")
+    lock.parent.mkdir(parents=True, exist_ok=True)
+    with open(lock, "w") as f:
         fcntl.flock(f, fcntl.LOCK_EX)
         try:
             yield
@@ -65,7 +68,7 @@ def ensure_experiment(name: str, runs_dir: str | Path) -> str:
     _quiet()
     uri = tracking_uri(runs_dir)
     mlflow.set_tracking_uri(uri)
-    with _store_lock(uri, runs_dir):
+    with _store_lock(uri):
         exp = mlflow.get_experiment_by_name(name)
         if exp is not None:
             return exp.experiment_id

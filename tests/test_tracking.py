@@ -28,3 +28,13 @@ def test_processes_starting_together_on_a_fresh_sqlite_store_all_record_their_ru
     mlflow.set_tracking_uri(f"sqlite:///{tmp_path / 'mlflow.db'}")
     runs = mlflow.search_runs(experiment_names=["race"])
     assert sorted(runs["params.worker"]) == ["0", "1", "2", "3"]
+
+
+def test_the_store_lock_sits_beside_the_sqlite_database_named_by_the_uri(tmp_path, monkeypatch):
+    from gim.tracking import ensure_experiment
+
+    db = tmp_path / "elsewhere" / "store.db"
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{db}")
+    first = ensure_experiment("x", tmp_path / "runs")
+    assert ensure_experiment("x", tmp_path / "runs") == first
+    assert sorted(p.name for p in db.parent.iterdir()) == ["store.db", "store.db.lock"]
