@@ -25,15 +25,23 @@ METHODS = ("gim_morl", "im_morl", "ols", "tlo")
 SCENARIOS = ("ts", "sar", "rg")  # the sweep's order: a partial run has whole (scenario, group) blocks
 
 
-def _count(pattern: str, runs_dir: str) -> int:
-    return len(list(Path(runs_dir).glob(pattern)))
+def finished_runs(runs_dir: str | Path, kinds: tuple[str, ...], seeds: int, marker: str) -> int:
+    """Finished runs of this pipeline only: ``<runs_dir>/<...>/<kind>/seed<k>/<marker>`` for a kind it runs and
+    k < seeds (other methods' or seeds' runs in the same folder do not count)."""
+    root = Path(runs_dir)
+    return sum(
+        1
+        for kind in kinds
+        for path in root.glob(f"**/{kind}/seed*/{marker}")
+        if path.parent.name[4:].isdigit() and int(path.parent.name[4:]) < seeds
+    )
 
 
 def skills_job(cfg: DictConfig) -> dict:
     from gim.skills.trainer import train_skills
 
     out = train_skills(cfg, progress=False)
-    n = _count("skills/*/seed*/metrics.json", cfg.runs_dir)
+    n = finished_runs(Path(cfg.runs_dir) / "skills", ("gime", "random"), int(cfg.budget.seeds), "metrics.json")
     total = 2 * int(cfg.budget.seeds)
     print(f"[reproduce] phase 1: {n} of {total} skill runs finished", file=sys.stderr)
     return out
@@ -43,7 +51,7 @@ def morl_job(cfg: DictConfig) -> dict:
     from gim.morl.protocol import run_protocol
 
     out = run_protocol(cfg, progress=False)
-    n = _count("morl/*/*/*/seed*/summary.json", cfg.runs_dir)
+    n = finished_runs(Path(cfg.runs_dir) / "morl", METHODS, int(cfg.budget.seeds), "summary.json")
     total = len(METHODS) * len(SCENARIOS) * 2 * int(cfg.budget.seeds)
     print(f"[reproduce] phase 2: {n} of {total} method runs finished", file=sys.stderr)
     return out

@@ -86,3 +86,20 @@ def test_compose_applies_overrides_into_the_schema():
 def test_scenario_keys_are_checked_against_the_chosen_scenario():
     with pytest.raises(UserError, match="config key 'scenario.victims' does not exist for the chosen scenario"):
         compose(["scenario=ts", "scenario.victims=3"])
+
+
+def test_reproduce_counts_only_its_own_methods_and_seeds(tmp_path):
+    from gim.reproduce import METHODS, finished_runs
+
+    for rel in [
+        "ts/stationary/gim_morl/seed0",
+        "ts/stationary/gim_morl/seed5",
+        "rg/nonstationary/tlo/seed1",
+        "ts/stationary/gim_morl/seed6",  # beyond the budget's 6 seeds
+        "ts/stationary/random_skills/seed0",  # a project check run beside the pipeline
+        "ts/stationary/ols/seed2",  # unfinished: no summary.json
+    ]:
+        (tmp_path / rel).mkdir(parents=True)
+        if "ols" not in rel:
+            (tmp_path / rel / "summary.json").write_text("{}")
+    assert finished_runs(tmp_path, METHODS, 6, "summary.json") == 3
