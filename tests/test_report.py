@@ -141,6 +141,7 @@ def test_random_skills_is_compared_but_kept_out_of_the_papers_claims(tmp_path):
     assert md.count("| TS | random skills | ") == 2  # its own rows in both groups' tables
     check = "(project check, not the paper's) stationary TS: GIM-MORL above random skill picking"
     row = next(line for line in md.splitlines() if check in line)
-    assert "higher on 6 of 6 seeds" in row and row.endswith("| reproduced |")
+    assert "higher on 6 of 6 seeds" in row and "equal on" not in row and row.endswith("| reproduced |")
+    assert "(project check, not the paper's) non-stationary TS: GIM-MORL above random skill picking" in md
     # the paper's "GIM-MORL significantly best" claims count the paper's methods only
     assert "GIM-MORL higher on SAR, TS, RG" in md

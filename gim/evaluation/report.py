@@ -424,12 +424,15 @@ def _random_skills_claims(df, stats) -> list[dict]:
             )
             pairs = sorted(set(ours) & set(theirs))
             wins = sum(ours[s] > theirs[s] for s in pairs)
+            ties = sum(ours[s] == theirs[s] for s in pairs)
             out.append(
                 {
-                    "claim": f"(project check, not the paper's) {group} {scen.upper()}: GIM-MORL above random skill "
-                    "picking on the sum of median rewards",
+                    "claim": f"(project check, not the paper's) {group.replace('non', 'non-')} {scen.upper()}: "
+                    "GIM-MORL above random skill picking on the sum of median rewards",
                     "measured": f"{_fmt(row['mean_ours'])} vs {_fmt(row['mean_theirs'])}; higher on {wins} of "
-                    f"{len(pairs)} seeds; Holm p {_fmt(row['p_holm'], 3)}",
+                    f"{len(pairs)} seeds"
+                    + (f" (equal on {ties})" if ties else "")
+                    + f"; Holm p {_fmt(row['p_holm'], 3)}",
                     "verdict": wins == len(pairs) and len(pairs) > 0,
                 }
             )
@@ -489,9 +492,10 @@ def _phase2_claims(df, stats, methods) -> list[dict]:
                 "verdict": sig and gain > 0,
             }
         )
+        hv_pct = [r["improvement_pct"] for r in t_h.values() if np.isfinite(r["improvement_pct"])]
         hv_gains.append(
             (
-                float(np.nanmean([r["improvement_pct"] for r in t_h.values()])),
+                float(np.mean(hv_pct)) if hv_pct else np.nan,  # n/a where every hypervolume is 0
                 all(r["p_holm"] < 0.05 and r["mean_ours"] > r["mean_theirs"] for r in t_h.values()),
             )
         )
