@@ -29,12 +29,7 @@ def finished_runs(runs_dir: str | Path, kinds: tuple[str, ...], seeds: int, mark
     """Finished runs of this pipeline only: ``<runs_dir>/<...>/<kind>/seed<k>/<marker>`` for a kind it runs and
     k < seeds (other methods' or seeds' runs in the same folder do not count)."""
     root = Path(runs_dir)
-    return sum(
-        1
-        for kind in kinds
-        for path in root.glob(f"**/{kind}/seed*/{marker}")
-        if path.parent.name[4:].isdigit() and int(path.parent.name[4:]) < seeds
-    )
+    return sum(len(list(root.glob(f"**/{kind}/seed{k}/{marker}"))) for kind in kinds for k in range(seeds))
 
 
 def skills_job(cfg: DictConfig) -> dict:

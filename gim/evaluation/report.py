@@ -29,6 +29,7 @@ from gim.skills.rewards import SKILL_NAMES
 OURS = "gim_morl"
 SCENARIOS = ("sar", "ts", "rg")
 GROUPS = ("stationary", "nonstationary")
+GROUP_LABEL = {"stationary": "stationary", "nonstationary": "non-stationary"}  # the paper's spelling
 LABEL = {"gim_morl": "GIM-MORL", "im_morl": "IM-MORL", "ols": "OLS", "tlo": "TLO", "random_skills": "random skills"}
 PAPER_METHODS = ("gim_morl", "im_morl", "ols", "tlo")  # the paper's claims are about these; random skills is ours
 PAPER_NONSTATIONARY_GAIN = {"sar": 57.0, "ts": 30.0, "rg": 65.0}
@@ -427,7 +428,7 @@ def _random_skills_claims(df, stats) -> list[dict]:
             ties = sum(ours[s] == theirs[s] for s in pairs)
             out.append(
                 {
-                    "claim": f"(project check, not the paper's) {group.replace('non', 'non-')} {scen.upper()}: "
+                    "claim": f"(project check, not the paper's) {GROUP_LABEL[group]} {scen.upper()}: "
                     "GIM-MORL above random skill picking on the sum of median rewards",
                     "measured": f"{_fmt(row['mean_ours'])} vs {_fmt(row['mean_theirs'])}; higher on {wins} of "
                     f"{len(pairs)} seeds"
