@@ -228,22 +228,37 @@ class ProtocolConfig:
     test_episodes: int = 250  # per test preference
     episodes_per_preference: int = 25  # a training block: one preference (OLS: weight, TLO: threshold)
     eval_episodes: int = 5  # OLS and TLO: episodes that measure a policy's value vector
-    # IM-MORL and GIM-MORL keep their replay buffer across preference changes, rewards relabelled with the
-    # preference served now (project choice, gim/morl/replay.py); false: empty at every block (Algorithm 2)
+    # every learner keeps its replay buffer across preference blocks, rewards relabelled with the preference
+    # served now (project choice, gim/morl/replay.py); false: empty at every block (Algorithm 2)
     relabel_replay: bool = True
+    # testing: the policy serving a test preference goes on learning online with exploration noise, for every
+    # method (project reading of the paper's online adaptation); false: served deterministically, no learning
+    test_learning: bool = True
+    # the preference explorer's candidates w1 in {0, step, ..., 1}; the training phase must have at least twice
+    # as many blocks as candidates, so that the explorer chooses rather than tries each once
+    preference_step: float = 0.1
     test_preferences: list[list[float]] = field(default_factory=lambda: [list(p) for p in PAPER_TEST_PREFERENCES])
 
 
 @dataclass
 class ExplorerConfig(CompetenceProgressConfig):
-    """The IM preference explorer: GIME's predictor and Q-learner over preferences."""
+    """The IM preference explorer: GIME's predictor and Q-learner over preferences (candidates:
+    ``protocol.preference_step``)."""
 
-    step: float = 0.1  # candidate w1 in {0, 0.1, ..., 1}
+
+class MethodRole(str, Enum):
+    paper = "paper"  # a method of the paper's comparison
+    floor = "floor"  # learns nothing: what a method must beat to count as having learned
 
 
 @dataclass
 class MethodConfig:
+    """Every method's node; ``conf/method/<name>.yaml`` is the registry entry (see gim.morl.methods)."""
+
     name: str = MISSING
+    label: str = MISSING  # how the report names it
+    role: MethodRole = MethodRole.paper
+    target: str = MISSING  # the Method subclass, "module:Class"
 
 
 @dataclass
@@ -253,7 +268,7 @@ class RFPBMethodConfig(MethodConfig):
     kappa: float = 1.0  # robustness beta = mean - kappa * std
     window: int = 20  # W, the returns window of beta
     explorer: ExplorerConfig = field(default_factory=ExplorerConfig)
-    # the replay buffer starts empty at every preference block (Algorithm 2), so it need not be large
+    # phase 2's learners all keep their last 20,000 transitions (OLS, TLO: the same default below)
     ddpg: DDPGConfig = field(default_factory=lambda: DDPGConfig(learning_starts=100, buffer_size=20_000, ou_dt=1.0))
 
 
@@ -299,8 +314,7 @@ class OLSConfig(MethodConfig):
     """Optimistic linear support with a DDPG per corner weight."""
 
     name: str = "ols"
-    epsilon: float = 1e-3  # stop when no corner weight can improve more
-    online_learning: bool = False  # testing: serve the best w . V member without learning
+    epsilon: float = 1e-3  # the corner search ends when no corner weight can improve more (then: reuse)
     ddpg: DDPGConfig = field(default_factory=lambda: DDPGConfig(learning_starts=100, buffer_size=20_000, ou_dt=1.0))
 
 
@@ -310,13 +324,12 @@ class TLOConfig(MethodConfig):
 
     name: str = "tlo"
     c: float = 0.01  # actor objective min(Q_primary, tau) + c * Q_secondary
-    online_learning: bool = False
     ddpg: DDPGConfig = field(default_factory=lambda: DDPGConfig(learning_starts=100, buffer_size=20_000, ou_dt=1.0))
 
 
 @dataclass
 class RandomSkillsConfig(MethodConfig):
-    """A sanity baseline (not the paper's): uniformly random skill choices, no learning."""
+    """A floor (not the paper's): uniformly random skill choices, no learning."""
 
     name: str = "random_skills"
     skill_steps: int = 5
@@ -337,6 +350,7 @@ def register_configs() -> None:
 
     cs = ConfigStore.instance()
     cs.store(name="gim_schema", node=GimConfig)
+    cs.store(group="method", name="method_schema", node=MethodConfig)  # a method with no parameters of its own
     for name, schema in SCENARIO_SCHEMAS.items():
         cs.store(group="scenario", name=f"{name}_schema", node=schema)
     for name, schema in METHOD_SCHEMAS.items():

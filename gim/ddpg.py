@@ -25,6 +25,34 @@ class PolicyDDPG(ActsFromTheStart, DDPG):
     """SB3's DDPG acting with its policy from the first step (IM-MORL, OLS)."""
 
 
+def prepare_replay(model, relabel: bool, learning_starts: int) -> None:
+    """Before a preference block's ``learn()``, the same rule for every phase-2 learner.
+
+    ``relabel`` (``protocol.relabel_replay``): the buffer is kept, its rewards
+    relabelled with the preference served now, and updates begin at once when
+    it already holds ``learning_starts`` transitions; otherwise it is emptied
+    (Algorithm 2's initialisation).
+    """
+    if relabel:
+        model.learning_starts = 0 if model.replay_buffer.size() >= learning_starts else learning_starts
+    else:
+        model.learning_starts = learning_starts
+        model.replay_buffer.reset()
+
+
+def deterministic_actor(model):
+    """``obs -> action`` with the model's actor and no noise (a policy served without learning)."""
+    import torch
+
+    actor = model.actor
+
+    def act(obs):
+        with torch.no_grad():
+            return actor(torch.as_tensor(obs).unsqueeze(0)).numpy()[0]
+
+    return act
+
+
 def quiet_logger():
     """An SB3 logger with no outputs (SB3's default creates an empty ``/tmp/SB3-<date>`` folder per learn())."""
     from stable_baselines3.common.logger import Logger

@@ -1,8 +1,9 @@
 """`gim reproduce` / `make reproduce`: the whole paper at a budget, resumable, on Hydra's launchers.
 
 1. phase 1: ``gim skills train -m seed=0..n-1 sampler=gime,random``;
-2. phase 2: ``gim morl run -m`` over every method x scenario x group x seed,
-   GIM-MORL using the GIME library of the same seed;
+2. phase 2: ``gim morl run -m`` over every registered method (the paper's four
+   and the floors) x scenario x group x seed, GIM-MORL and random skills using
+   the GIME library of the same seed;
 3. ``gim report`` over everything.
 
 Each stage is one Hydra multirun (``hydra/launcher=joblib`` by default: one
@@ -20,8 +21,8 @@ from omegaconf import DictConfig
 
 from gim.config import compose
 from gim.launch import run_sweep
+from gim.morl.methods import methods
 
-METHODS = ("gim_morl", "im_morl", "ols", "tlo")
 SCENARIOS = ("ts", "sar", "rg")  # the sweep's order: a partial run has whole (scenario, group) blocks
 
 
@@ -46,8 +47,9 @@ def morl_job(cfg: DictConfig) -> dict:
     from gim.morl.protocol import run_protocol
 
     out = run_protocol(cfg, progress=False)
-    n = finished_runs(Path(cfg.runs_dir) / "morl", METHODS, int(cfg.budget.seeds), "summary.json")
-    total = len(METHODS) * len(SCENARIOS) * 2 * int(cfg.budget.seeds)
+    names = methods()
+    n = finished_runs(Path(cfg.runs_dir) / "morl", names, int(cfg.budget.seeds), "summary.json")
+    total = len(names) * len(SCENARIOS) * 2 * int(cfg.budget.seeds)
     print(f"[reproduce] phase 2: {n} of {total} method runs finished", file=sys.stderr)
     return out
 
@@ -58,9 +60,10 @@ def reproduce(overrides: list[str], launcher: str = "joblib") -> None:
     n = int(cfg.budget.seeds)
     seeds = ",".join(str(s) for s in range(n))
     common = [*overrides, f"hydra/launcher={launcher}"]
+    names = methods()
     print(
         f"[reproduce] budget {cfg.budget.name}: {n} seeds; phase 1 = {2 * n} runs, "
-        f"phase 2 = {len(METHODS) * len(SCENARIOS) * 2 * n} runs",
+        f"phase 2 = {len(names) * len(SCENARIOS) * 2 * n} runs ({', '.join(names)})",
         file=sys.stderr,
     )
     run_sweep(skills_job, [*common, f"seed={seeds}", "sampler=gime,random"], "reproduce-skills")
@@ -72,7 +75,7 @@ def reproduce(overrides: list[str], launcher: str = "joblib") -> None:
             *common,
             f"scenario={','.join(SCENARIOS)}",
             "stationary=true,false",
-            f"method={','.join(METHODS)}",
+            f"method={','.join(names)}",
             f"seed={seeds}",
             library,
         ],

@@ -89,7 +89,8 @@ def test_scenario_keys_are_checked_against_the_chosen_scenario():
 
 
 def test_reproduce_counts_only_its_own_methods_and_seeds(tmp_path):
-    from gim.reproduce import METHODS, finished_runs
+    from gim.morl.methods import methods
+    from gim.reproduce import finished_runs
 
     for rel in [
         "ts/stationary/gim_morl/seed0",
@@ -102,4 +103,4 @@ def test_reproduce_counts_only_its_own_methods_and_seeds(tmp_path):
         (tmp_path / rel).mkdir(parents=True)
         if "ols" not in rel:
             (tmp_path / rel / "summary.json").write_text("{}")
-    assert finished_runs(tmp_path, METHODS, 6, "summary.json") == 3
+    assert finished_runs(tmp_path, methods("paper"), 6, "summary.json") == 3

@@ -1,9 +1,9 @@
 # @package _global_
-# the whole pipeline on a 2-core machine in about an hour and a half
+# the comparison at a size this 2-core machine can run (README: budgets and timings)
 budget:
   name: default
   bench_steps: 2000
-  seeds: 6       # the fewest with which a paired two-sided Wilcoxon test can reach p < 0.05
+  seeds: 10      # with 10 non-zero pairs a two-sided Wilcoxon test reaches p = 0.002
   atomic_train_freq: 5   # IM-MORL, OLS, TLO: one gradient step per 5 control steps, as HDDPG's one per skill
 skill_learning:
   cycles: 40             # GIME tries every skill once first; 40 uniform draws miss a given skill with p = 1.5 %
@@ -13,10 +13,10 @@ skill_learning:
   ddpg:
     buffer_size: 30000
 protocol:
-  train_episodes: 40
-  test_episodes: 5      # a median of 5 episodes per test preference (of 2 it is a mean)
-  episodes_per_preference: 8
+  train_episodes: 240    # IM-MORL's share of treasure-reaching episodes on TS rose over 240 episodes (40 were too few)
+  test_episodes: 5       # a median of 5 episodes per test preference (of 2 it is a mean)
+  episodes_per_preference: 10   # 24 blocks: at least twice the explorer's 11 candidates, every TLO threshold trained
   eval_episodes: 2
 env:
   nonstationary:
-    every_episodes: 6    # scaled with the episodes: 10 moves in 60 episodes (paper: 49 in 5000)
+    every_episodes: 6    # the paper's rate per run: 48 moves in 290 episodes (paper: 50 in 5000)

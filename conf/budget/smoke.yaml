@@ -13,10 +13,11 @@ skill_learning:
     buffer_size: 2000
     learning_starts: 100
 protocol:
-  train_episodes: 4
+  train_episodes: 6
   test_episodes: 1
-  episodes_per_preference: 2
+  episodes_per_preference: 1
   eval_episodes: 1
+  preference_step: 0.5   # 3 candidate preferences: 6 training blocks let the explorer choose
 env:
   nonstationary:
     every_episodes: 3

@@ -3,3 +3,6 @@ defaults:
   - _self_
 
 name: gim_morl
+label: GIM-MORL
+role: paper
+target: gim.morl.methods.gim_morl:GIMMORL

@@ -43,6 +43,14 @@ CLASS_RGBA: dict[str, tuple[float, float, float, float]] = {
 }
 
 
+def layout_hash(positions: np.ndarray) -> str:
+    """A short fingerprint of the objects' positions (to 1 mm): equal layouts, equal hashes."""
+    import hashlib
+
+    grid = np.round(np.asarray(positions, dtype=np.float64) * 1000.0).astype(np.int64)
+    return hashlib.sha1(grid.tobytes()).hexdigest()[:10]
+
+
 def as_config(cls: type, value: Any) -> Any:
     """A schema dataclass from an instance, a dict of overrides or None (validated)."""
     if isinstance(value, cls):
@@ -106,6 +114,10 @@ class RobotEnv(gym.Env):
             dtype=np.float32,
         )
         self.episode_index = 0  # index of the episode the next reset starts
+        # the layout clock: None counts this env's resets (standalone use); a protocol sets the index of its
+        # own episode here before each reset, so bookkeeping rollouts and extra resets never move the layout
+        self.layout_episode: int | None = None
+        self.layout_hash = layout_hash(self.positions())
         self.t = 0
         self.pose = (0.0, 0.0, 0.0)
         self.last_sensors = np.ones(N_SENSORS)
@@ -190,9 +202,11 @@ class RobotEnv(gym.Env):
         if "episode" in options:
             self.episode_index = int(options["episode"])
         if self.non_stationary:
-            moves = moves_before(self.episode_index, self.cfg.nonstationary.every_episodes)
+            clock = self.episode_index if self.layout_episode is None else self.layout_episode
+            moves = moves_before(clock, self.cfg.nonstationary.every_episodes)
             if moves != self.layout_moves:
                 self._apply_layout(moves)
+                self.layout_hash = layout_hash(self.positions())
         z = self.cfg.arena.object_height / 2.0
         for obj in self.objects:
             obj.present = True

@@ -23,24 +23,41 @@ import pandas as pd
 from gim import __version__
 from gim.errors import UserError
 from gim.evaluation.metrics import normalised_hypervolumes
+from gim.evaluation.rules import rule_differences
 from gim.evaluation.stats import comparison_table, paired_wilcoxon
+from gim.morl.methods import label as _label
+from gim.morl.methods import methods as registered
 from gim.skills.rewards import SKILL_NAMES
 
 OURS = "gim_morl"
 SCENARIOS = ("sar", "ts", "rg")
 GROUPS = ("stationary", "nonstationary")
 GROUP_LABEL = {"stationary": "stationary", "nonstationary": "non-stationary"}  # the paper's spelling
-LABEL = {"gim_morl": "GIM-MORL", "im_morl": "IM-MORL", "ols": "OLS", "tlo": "TLO", "random_skills": "random skills"}
-PAPER_METHODS = ("gim_morl", "im_morl", "ols", "tlo")  # the paper's claims are about these; random skills is ours
 PAPER_NONSTATIONARY_GAIN = {"sar": 57.0, "ts": 30.0, "rg": 65.0}
 PAPER_HV_GAIN = 50.0
+
+
+class _Labels(dict):
+    """Method name -> the label its registry entry gives (``conf/method/<name>.yaml``)."""
+
+    def __missing__(self, key: str) -> str:
+        return _label(key)
+
+
+LABEL = _Labels()
+
+
+def paper_methods() -> tuple[str, ...]:
+    """The paper's claims are about these; the floors are the project's."""
+    return registered("paper")
 
 
 def method_key(name: str) -> str:
     """``im-morl`` / ``IM-MORL`` / ``im_morl`` -> ``im_morl``."""
     key = name.strip().lower().replace("-", "_")
-    if key not in LABEL:
-        raise UserError(f"unknown method '{name}' in --compare; valid: ols, tlo, im-morl, random-skills")
+    if key not in registered():
+        valid = ", ".join(m.replace("_", "-") for m in registered() if m != OURS)
+        raise UserError(f"unknown method '{name}' in --compare; valid: {valid}")
     return key
 
 
@@ -135,6 +152,7 @@ def morl_frame(records: Records) -> pd.DataFrame:
                 "sum_median": float(np.sum(r["median_scalarised"])),
                 "medians": r["median_scalarised"],
                 "points": np.asarray(r["mean_vector_returns"], dtype=float),
+                "rules": r.get("rules", {}),
             }
         )
     return pd.DataFrame(rows)
@@ -270,8 +288,11 @@ def build_report(
         f"- code version: gim-morl {_code_version()}",
         f"- machine: {platform.platform()}, {platform.processor() or platform.machine()}, "
         f"Python {platform.python_version()}",
-        "",
     ]
+    rules = [r for r in df.rules] if not df.empty else []
+    for line in rule_differences(rules):
+        md.append(f"- differs from the paper: {line}")
+    md.append("")
     missing: list[str] = []
 
     # phase 1
@@ -359,7 +380,12 @@ def build_report(
             for scen in SCENARIOS:
                 ours_s = _per_seed(df, OURS, scen, group, "sum_median")
                 ours_h = _per_seed(df, OURS, scen, group, "hv")
-                others = [m for m in methods if m != OURS and _per_seed(df, m, scen, group, "sum_median")]
+                # the Holm family of the paper's claims holds the paper's methods only; the floors have their own
+                others = [
+                    m
+                    for m in methods
+                    if m != OURS and m in paper_methods() and _per_seed(df, m, scen, group, "sum_median")
+                ]
                 t_s = {
                     r["method"]: r
                     for r in comparison_table(ours_s, {m: _per_seed(df, m, scen, group, "sum_median") for m in others})
@@ -392,8 +418,9 @@ def build_report(
                     )
             md.append("")
         claims += _phase2_claims(df, stats, methods)
-        if "random_skills" in methods:
-            claims += _random_skills_claims(df, stats)
+        floor_md, floor_claims = _floor_section(df)
+        md += floor_md
+        claims += floor_claims
     md += ["## Missing methods and runs", ""]
     md += [f"- {m}" for m in missing] if missing else ["None: every expected method and seed is present."]
     md += ["", "## Paper vs this run", "", "| the paper's claim | this run | verdict |", "| --- | --- | --- |"]
@@ -411,40 +438,63 @@ def _mean(df, m, scen, group, col):
     return float(part.mean()) if len(part) else np.nan
 
 
-def _random_skills_claims(df, stats) -> list[dict]:
-    """The project's sanity check (not a paper claim): GIM-MORL's policies beat picking skills at random."""
-    out = []
+def _floor_section(df) -> tuple[list[str], list[dict]]:
+    """Every method against the floors present, same seeds: the project's check that a method learned at all.
+
+    Per scenario, group and method, its Holm family is its comparisons with the floors (two tests).
+    """
+    floors = [f for f in registered("floor") if f in set(df.method)]
+    if not floors:
+        return [], []
+    md = [
+        "## Floors: did each method learn?",
+        "",
+        "A method learned in a scenario and group if it beats every floor on the same seeds (the project's "
+        "check, not the paper's; Holm over the floors, per method).",
+        "",
+        "| group | scenario | method | sum of median rewards | "
+        + " | ".join(f"{LABEL[f]}: mean, seeds ahead, Holm p" for f in floors)
+        + " | beats every floor |",
+        "| --- | --- | --- | --- | " + " | ".join("---" for _ in floors) + " | --- |",
+    ]
+    claims = []
     for group in GROUPS:
         for scen in SCENARIOS:
-            row = stats.get((group, scen), ({}, {}))[0].get("random_skills")
-            if row is None:
-                continue
-            ours, theirs = (
-                _per_seed(df, OURS, scen, group, "sum_median"),
-                _per_seed(df, "random_skills", scen, group, "sum_median"),
-            )
-            pairs = sorted(set(ours) & set(theirs))
-            wins = sum(ours[s] > theirs[s] for s in pairs)
-            ties = sum(ours[s] == theirs[s] for s in pairs)
-            out.append(
-                {
-                    "claim": f"(project check, not the paper's) {GROUP_LABEL[group]} {scen.upper()}: "
-                    "GIM-MORL above random skill picking on the sum of median rewards",
-                    "measured": f"{_fmt(row['mean_ours'])} vs {_fmt(row['mean_theirs'])}; higher on {wins} of "
-                    f"{len(pairs)} seeds"
-                    + (f" (equal on {ties})" if ties else "")
-                    + f"; Holm p {_fmt(row['p_holm'], 3)}",
-                    "verdict": wins == len(pairs) and len(pairs) > 0,
-                }
-            )
-    return out
+            for m in paper_methods():
+                ours = _per_seed(df, m, scen, group, "sum_median")
+                if not ours:
+                    continue
+                rows = comparison_table(ours, {f: _per_seed(df, f, scen, group, "sum_median") for f in floors})
+                cells, beats = [], True
+                for f, row in zip(floors, rows, strict=True):
+                    theirs = _per_seed(df, f, scen, group, "sum_median")
+                    pairs = sorted(set(ours) & set(theirs))
+                    ahead = sum(ours[k] > theirs[k] for k in pairs)
+                    cells.append(f"{_fmt(row['mean_theirs'])}, {ahead} of {len(pairs)}, {_fmt(row['p_holm'], 3)}")
+                    beats = beats and bool(pairs) and ahead == len(pairs)
+                md.append(
+                    f"| {GROUP_LABEL[group]} | {scen.upper()} | {LABEL[m]} | {_fmt(np.mean(list(ours.values())))} | "
+                    + " | ".join(cells)
+                    + f" | {'yes' if beats else 'no'} |"
+                )
+                if m == OURS:
+                    claims.append(
+                        {
+                            "claim": f"(project check, not the paper's) {GROUP_LABEL[group]} {scen.upper()}: "
+                            "GIM-MORL above every floor on every seed",
+                            "measured": "; ".join(f"{LABEL[f]} {c}" for f, c in zip(floors, cells, strict=True)),
+                            "verdict": beats,
+                        }
+                    )
+    md.append("")
+    return md, claims
 
 
 def _phase2_claims(df, stats, methods) -> list[dict]:
     claims = []
-    methods = [m for m in methods if m in PAPER_METHODS]
-    stats = {k: tuple({m: r for m, r in t.items() if m in PAPER_METHODS} for t in v) for k, v in stats.items()}
-    has = set(df.method) & set(PAPER_METHODS)
+    methods = [m for m in methods if m in paper_methods()]
+    stats = {k: tuple({m: r for m, r in t.items() if m in paper_methods()} for t in v) for k, v in stats.items()}
+    has = set(df.method) & set(paper_methods())
     if {"ols", "tlo"} <= has:
         tops, ok = [], True
         for scen in SCENARIOS:

@@ -7,14 +7,23 @@ method's randomness), the same for every method.  After every block the run
 folder holds a checkpoint; a killed run started again continues from its last
 finished block and ends with the same results.
 
+Every method plays by the same clock: ``train_episodes`` training episodes
+in the same blocks (``episodes_per_preference`` each), then the test
+episodes.  The non-stationary layout of protocol episode ``e`` is a function
+of ``e`` alone (``moves_before(e, every)``), so run k of every method meets
+the same worlds episode by episode; a method's own rollouts (OLS's and TLO's
+value estimates) run on the current layout and never move it.
+
 Results in the run folder: ``episodes.csv`` (every episode's phase, block,
-preference, vector and scalarised return), ``coverage_set/`` (policies as
-safetensors + manifest with the region each serves), ``summary.json``.
+protocol episode, layout, preference, vector and scalarised return;
+bookkeeping rollouts as phase ``bookkeeping``), ``coverage_set/`` (policies
+as safetensors + manifest with the region each serves), ``summary.json``.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import shutil
 import sys
 from pathlib import Path
@@ -22,9 +31,8 @@ from pathlib import Path
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
+from gim import runs
 from gim.errors import UserError
-
-STATE = "state.json"
 
 
 def group_name(stationary: bool) -> str:
@@ -81,16 +89,48 @@ def resolve_library(cfg: DictConfig):
     return SkillLibrary.load(path)
 
 
+def train_block_sizes(cfg: DictConfig) -> list[int]:
+    """The training phase's blocks, the same for every method: ``episodes_per_preference`` each, the last shorter."""
+    total, per = int(cfg.protocol.train_episodes), int(cfg.protocol.episodes_per_preference)
+    n = math.ceil(total / per)
+    return [min(per, total - b * per) for b in range(n)]
+
+
+def check_budget(cfg: DictConfig) -> None:
+    """Refuse a protocol whose training blocks cannot serve every method's inner schedule (one line)."""
+    from gim.morl.explorer import candidate_preferences
+
+    p = cfg.protocol
+    for key in ("train_episodes", "test_episodes", "episodes_per_preference"):
+        if int(p[key]) < 1:
+            raise UserError(f"protocol.{key} must be at least 1 (got {p[key]})")
+    if int(p.eval_episodes) < 1:
+        raise UserError(f"protocol.eval_episodes must be at least 1 (got {p.eval_episodes})")
+    step = float(p.preference_step)
+    if not 0 < step <= 1:
+        raise UserError(f"protocol.preference_step must be in (0, 1] (got {step:g})")
+    blocks = len(train_block_sizes(cfg))
+    arms = len(candidate_preferences(2, step))
+    if blocks < 2 * arms:
+        raise UserError(
+            f"{blocks} training blocks ({p.train_episodes} episodes / {p.episodes_per_preference} per block) are too "
+            f"few: the preference explorer has {arms} candidate preferences and needs at least {2 * arms} blocks "
+            f"to choose; raise protocol.train_episodes or lower protocol.episodes_per_preference"
+        )
+    thresholds = len(cfg.scenario.tlo_thresholds)
+    if blocks < thresholds:
+        raise UserError(
+            f"{blocks} training blocks are fewer than TLO's {thresholds} thresholds on '{cfg.scenario.name}'"
+        )
+
+
 def validate(cfg: DictConfig):
     """Everything that can be checked before a run folder is made; returns (env, library)."""
     from gim.envs import make_env
     from gim.morl.methods import method_class
 
     cls = method_class(cfg.method.name)
-    p = cfg.protocol
-    for key in ("train_episodes", "test_episodes", "episodes_per_preference"):
-        if int(p[key]) < 1:
-            raise UserError(f"protocol.{key} must be at least 1 (got {p[key]})")
+    check_budget(cfg)
     env = make_env(cfg)
     try:
         preference_schedule(cfg, env.unwrapped.reward_space.shape[0])
@@ -117,21 +157,22 @@ def run_protocol(cfg: DictConfig, progress: bool = True) -> dict:
     out = run_dir_for(cfg)
     h = _hash_of_run(cfg)
     ckpt = out / "checkpoint"
-    if (out / "summary.json").is_file() and _read_state(ckpt).get("config_hash") == h:
+    if (out / "summary.json").is_file() and runs.read_state(ckpt).get("config_hash") == h:
         env.close()
         print(f"{out}: already finished", file=sys.stderr)
         return json.loads((out / "summary.json").read_text())
     method = cls(cfg, env, int(cfg.seed), library)
     prefs = preference_schedule(cfg, method.n_objectives)
-    n_train = method.n_train_blocks()
-    state = _read_state(ckpt)
-    if state and state.get("config_hash") != h:
-        raise UserError(f"{out} holds a run with a different config; delete it or set another runs_dir")
+    sizes = train_block_sizes(cfg)
+    n_train = len(sizes)
+    state = runs.read_state(ckpt)
+    runs.check_same_config(state, h, out)
     rows: list[dict] = state.get("rows", [])
     done = int(state.get("blocks_done", 0))
     if done:
         method.load(ckpt / state["method_dir"])
-        env.unwrapped.episode_index = int(state["episode_index"])
+        method.recorder.episode = int(state["protocol_episode"])
+        method.recorder.bookkeeping_episodes = int(state["bookkeeping_episodes"])
         print(f"resuming {out} after block {done}", file=sys.stderr)
     total = n_train + len(prefs)
     name = f"morl-{cfg.method.name}-{cfg.scenario.name}-{group_name(bool(cfg.stationary))}-seed{int(cfg.seed)}"
@@ -140,26 +181,35 @@ def run_protocol(cfg: DictConfig, progress: bool = True) -> dict:
             bar = tqdm(total=total, initial=done, desc=name, unit="block", disable=not progress, file=sys.stderr)
             for b in range(done, total):
                 if b < n_train:
-                    phase, block = "train", b
-                    pref, records = method.train_block(block)
+                    phase, block, episodes = "train", b, sizes[b]
+                    if method.learns:
+                        pref, records = method.train_block(block, episodes)
+                    else:  # a floor learns nothing: its clock advances, its training phase is not played
+                        pref, records = np.full(method.n_objectives, 1.0 / method.n_objectives), []
+                        method.recorder.skip(episodes)
                 else:
                     phase, block = "test", b - n_train
-                    pref = prefs[block]
-                    records = method.test_block(pref, int(cfg.protocol.test_episodes), block)
+                    pref, episodes = prefs[block], int(cfg.protocol.test_episodes)
+                    records = method.test_block(pref, episodes, block)
+                if method.learns or phase == "test":
+                    _check_block(cfg.method.name, phase, block, records, episodes)
                 new = [_row(phase, block, pref, r) for r in records]
+                new += [_row("bookkeeping", block, pref, r) for r in method.recorder.pop_bookkeeping()]
                 rows.extend(new)
-                scal = [r["scalarised"] for r in new]
-                median = float(np.median(scal)) if scal else 0.0
-                mlflow.log_metrics({f"{phase}/median_scalarised": median, f"{phase}/w1": float(pref[0])}, step=b)
+                scal = [r["scalarised"] for r in new if r["phase"] == phase]
+                if scal:
+                    median = float(np.median(scal))
+                    mlflow.log_metrics({f"{phase}/median_scalarised": median, f"{phase}/w1": float(pref[0])}, step=b)
                 method_dir = f"method.b{b + 1}"  # a new folder per block: a kill never leaves a mixed one
                 method.save(ckpt / method_dir)
-                _write_state(
+                runs.write_state(
                     ckpt,
                     {
                         "blocks_done": b + 1,
                         "method_dir": method_dir,
                         "rows": rows,
-                        "episode_index": int(env.unwrapped.episode_index),
+                        "protocol_episode": int(method.recorder.episode),
+                        "bookkeeping_episodes": int(method.recorder.bookkeeping_episodes),
                         "mlflow_run_id": run.info.run_id,
                         "config_hash": h,
                     },
@@ -167,11 +217,18 @@ def run_protocol(cfg: DictConfig, progress: bool = True) -> dict:
                 for old in ckpt.glob("method.b*"):
                     if old.name != method_dir:
                         shutil.rmtree(old)
-                bar.set_postfix_str(f"{phase} w1={pref[0]:.2f} median {np.median(scal) if scal else 0:.2f}")
+                what = f"median {np.median(scal):.2f}" if scal else "no training (floor)"
+                bar.set_postfix_str(f"{phase} w1={pref[0]:.2f} {what}")
                 bar.update(1)
             bar.close()
             summary = _finish(cfg, out, rows, method, prefs)
-            mlflow.log_metrics({"sum_of_median_rewards": summary["sum_of_median_rewards"]})
+            mlflow.log_metrics(
+                {
+                    "sum_of_median_rewards": summary["sum_of_median_rewards"],
+                    "train_episodes_used": summary["train_episodes_used"],
+                    "bookkeeping_episodes": summary["bookkeeping_episodes"],
+                }
+            )
             mlflow.log_artifact(str(out / "episodes.csv"))
             mlflow.log_artifact(str(out / "summary.json"))
             mlflow.log_artifacts(str(out / "coverage_set"), artifact_path="coverage_set")
@@ -180,34 +237,20 @@ def run_protocol(cfg: DictConfig, progress: bool = True) -> dict:
     return summary
 
 
+def _check_block(method: str, phase: str, block: int, records: list, episodes: int) -> None:
+    """Every method spends exactly the protocol's episodes (a method that does not is a bug, not bad input)."""
+    if len(records) != episodes:
+        raise RuntimeError(f"{method} returned {len(records)} episodes for {phase} block {block}; expected {episodes}")
+
+
 def _hash_of_run(cfg: DictConfig) -> str:
-    import hashlib
-
-    full = OmegaConf.to_container(cfg, resolve=True)  # resolved against the root (${budget.*} interpolations)
-    keys = {k: full[k] for k in ("seed", "stationary", "scenario", "method", "protocol", "env")}
-    keys["skills"] = str(cfg.skills)
-    text = json.dumps(keys, sort_keys=True)
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
-
-
-def _read_state(ckpt: Path) -> dict:
-    path = ckpt / STATE
-    if not path.is_file():
-        return {}
-    try:
-        return json.loads(path.read_text())
-    except ValueError as exc:
-        raise UserError(f"unreadable checkpoint {path}: {exc}; delete {ckpt.parent} to start over") from exc
-
-
-def _write_state(ckpt: Path, state: dict) -> None:
-    tmp = ckpt / (STATE + ".tmp")
-    tmp.write_text(json.dumps(state))
-    tmp.replace(ckpt / STATE)
+    keys = ("seed", "stationary", "scenario", "method", "protocol", "env")
+    return runs.config_hash(cfg, keys, skills=str(cfg.skills))
 
 
 def _row(phase: str, block: int, pref: np.ndarray, rec) -> dict:
-    row = {"phase": phase, "block": block}
+    row = {"phase": phase, "block": block, "episode": int(rec.episode)}
+    row.update({"layout": int(rec.layout_moves), "layout_hash": rec.layout_hash})
     row.update({f"w{i + 1}": float(w) for i, w in enumerate(pref)})
     row.update({f"return{i + 1}": float(v) for i, v in enumerate(rec.vector_return)})
     row["scalarised"] = float(np.dot(pref, rec.vector_return))
@@ -220,6 +263,7 @@ def _finish(cfg: DictConfig, out: Path, rows: list[dict], method, prefs) -> dict
     from safetensors.torch import save_file
 
     from gim.evaluation.metrics import sum_of_median_rewards
+    from gim.evaluation.rules import rules_of
 
     df = pd.DataFrame(rows)
     df.to_csv(out / "episodes.csv", index=False)
@@ -255,6 +299,9 @@ def _finish(cfg: DictConfig, out: Path, rows: list[dict], method, prefs) -> dict
         "median_scalarised": medians,
         "mean_vector_returns": means,
         "sum_of_median_rewards": sum_of_median_rewards(medians),
+        "train_episodes_used": int((df.phase == "train").sum()),
+        "bookkeeping_episodes": int((df.phase == "bookkeeping").sum()),
+        "rules": rules_of(cfg),
     }
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
     (out / "config.yaml").write_text(OmegaConf.to_yaml(cfg))

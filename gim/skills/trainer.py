@@ -17,7 +17,6 @@ global random streams and the env from (seed, cycle).
 
 from __future__ import annotations
 
-import hashlib
 import json
 import sys
 from pathlib import Path
@@ -26,27 +25,20 @@ import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf
 
+from gim import runs
 from gim.ddpg import make_ddpg, quiet_logger
 from gim.errors import UserError
 from gim.evaluation.metrics import exploration_ratio, success_ratio_last_cycles
+from gim.runs import stream_seed
 from gim.skills.env import SkillEnv
 from gim.skills.library import SkillLibrary
 from gim.skills.rewards import SKILL_NAMES, SKILLS, episode_succeeds
 from gim.skills.samplers import make_sampler
 
-STATE = "state.json"
-
-
-def stream_seed(*parts: int) -> int:
-    """A 32-bit seed derived from integers (run seed, cycle, purpose, ...)."""
-    return int(np.random.SeedSequence([int(p) for p in parts]).generate_state(1)[0])
-
 
 def config_hash(cfg: DictConfig) -> str:
     """Hash of the parts of the config that decide a skills run's results."""
-    keys = {k: cfg[k] for k in ("seed", "sampler", "env", "skill_learning")}
-    text = json.dumps(OmegaConf.to_container(OmegaConf.create(keys), resolve=True), sort_keys=True)
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
+    return runs.config_hash(cfg, ("seed", "sampler", "env", "skill_learning"))
 
 
 def run_dir_for(cfg: DictConfig) -> Path:
@@ -92,15 +84,10 @@ class SkillTrainer:
     # -- checkpoints ----------------------------------------------------
     def restore(self) -> bool:
         """Load the last checkpoint if there is one; True when something was restored."""
-        path = self.ckpt / STATE
-        if not path.is_file():
+        state = runs.read_state(self.ckpt)
+        if not state:
             return False
-        try:
-            state = json.loads(path.read_text())
-        except ValueError as exc:
-            raise UserError(f"unreadable checkpoint {path}: {exc}; delete {self.run_dir} to start over") from exc
-        if state.get("config_hash") != config_hash(self.cfg):
-            raise UserError(f"{self.run_dir} holds a run with a different config; delete it or set another runs_dir")
+        runs.check_same_config(state, config_hash(self.cfg), self.run_dir)
         for k_str, stem in state["files"].items():
             k = int(k_str)
             model = self._ddpg.load(str(self.ckpt / f"{stem}.zip"), env=self.envs[k], device="cpu")
@@ -131,11 +118,9 @@ class SkillTrainer:
             "mlflow_run_id": self.mlflow_run_id,
             "config_hash": config_hash(self.cfg),
         }
-        tmp = self.ckpt / (STATE + ".tmp")
-        tmp.write_text(json.dumps(state))
-        tmp.replace(self.ckpt / STATE)
+        runs.write_state(self.ckpt, state)
         keep = {f"{v}.zip" for v in self.files.values()} | {f"{v}.buffer.pkl" for v in self.files.values()}
-        keep |= {sampler_file, STATE}
+        keep |= {sampler_file, runs.STATE}
         for f in self.ckpt.iterdir():
             if f.name not in keep:
                 f.unlink()
@@ -256,8 +241,7 @@ def train_skills(cfg: DictConfig, progress: bool = True) -> dict:
     """``gim skills train``: one run (resumed when its folder holds a checkpoint)."""
     out = run_dir_for(cfg)
     if (out / "library" / "manifest.json").is_file() and (out / "metrics.json").is_file():
-        state = json.loads((out / "checkpoint" / STATE).read_text()) if (out / "checkpoint" / STATE).is_file() else {}
-        if state.get("config_hash") == config_hash(cfg):
+        if runs.read_state(out / "checkpoint").get("config_hash") == config_hash(cfg):
             print(f"{out}: already finished; library at {out / 'library'}", file=sys.stderr)
             return json.loads((out / "metrics.json").read_text())
     trainer = SkillTrainer(cfg)

@@ -1,32 +1,74 @@
-"""The compared methods behind one interface (:class:`gim.morl.methods.base.Method`)."""
+"""The compared methods behind one interface (:class:`gim.morl.methods.base.Method`), and their registry.
+
+The registry is ``conf/method/*.yaml``: each file names a method, its label
+in the report, its role (``paper``: a method of the paper's comparison;
+``floor``: learns nothing, what a method must beat) and its class
+(``target: module:Class``).  Every other part of the project (the config
+check, ``gim reproduce``, ``gim report``, the CLI) reads this registry, so a
+new method is one file here plus one file in ``conf/method/``.  Reading it
+imports nothing heavy; a method's class is imported when it runs.
+"""
 
 from __future__ import annotations
 
+import importlib
+from dataclasses import dataclass
+from functools import lru_cache
+
 from gim.errors import UserError
 
-METHODS = ("gim_morl", "im_morl", "ols", "tlo", "random_skills")
+
+@dataclass(frozen=True)
+class MethodSpec:
+    name: str
+    label: str
+    role: str  # "paper" or "floor"
+    target: str  # "module:Class"
+
+
+@lru_cache(maxsize=1)
+def _registry(folder: str) -> dict[str, MethodSpec]:
+    from pathlib import Path
+
+    from omegaconf import OmegaConf
+
+    out: dict[str, MethodSpec] = {}
+    for path in sorted(Path(folder).glob("*.yaml")):
+        node = OmegaConf.load(path)
+        try:
+            spec = MethodSpec(str(node.name), str(node.label), str(node.get("role", "paper")), str(node.target))
+        except Exception as exc:  # a registry entry without its name, label or target
+            raise UserError(f"{path} must set name, label and target ({exc.__class__.__name__})") from exc
+        if spec.name != path.stem:
+            raise UserError(f"{path}: name '{spec.name}' must match the file name '{path.stem}'")
+        if spec.role not in ("paper", "floor"):
+            raise UserError(f"{path}: role '{spec.role}' must be paper or floor")
+        out[spec.name] = spec
+    return out
+
+
+def registry() -> dict[str, MethodSpec]:
+    """Every method of ``conf/method/``, by name (sorted)."""
+    from gim.config import config_dir
+
+    return _registry(str(config_dir() / "method"))
+
+
+def methods(role: str | None = None) -> tuple[str, ...]:
+    """The method names, of one role or all; the paper's in the paper's order, GIM-MORL first."""
+    order = {"gim_morl": 0, "im_morl": 1, "ols": 2, "tlo": 3}
+    names = [n for n, s in registry().items() if role is None or s.role == role]
+    return tuple(sorted(names, key=lambda n: (order.get(n, 9), n)))
+
+
+def label(name: str) -> str:
+    return registry()[name].label
 
 
 def method_class(name: str):
     """The Method subclass for a method name."""
-    if name == "gim_morl":
-        from gim.morl.methods.gim_morl import GIMMORL
-
-        return GIMMORL
-    if name == "im_morl":
-        from gim.morl.methods.im_morl import IMMORL
-
-        return IMMORL
-    if name == "ols":
-        from gim.morl.methods.ols import OLS
-
-        return OLS
-    if name == "tlo":
-        from gim.morl.methods.tlo import TLO
-
-        return TLO
-    if name == "random_skills":
-        from gim.morl.methods.random_skills import RandomSkills
-
-        return RandomSkills
-    raise UserError(f"unknown method '{name}'; valid choices: {', '.join(METHODS)}")
+    spec = registry().get(name)
+    if spec is None:
+        raise UserError(f"unknown method '{name}'; valid choices: {', '.join(methods())}")
+    module, _, cls = spec.target.partition(":")
+    return getattr(importlib.import_module(module), cls)

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -16,23 +18,39 @@ from gim.skills.library import SkillLibrary
 
 @dataclass
 class EpisodeRecord:
-    """One finished episode: its undiscounted vector return and length."""
+    """One finished episode: its undiscounted vector return, length and the layout it was played on."""
 
     vector_return: np.ndarray
     length: int
+    episode: int = -1  # the protocol episode's index; -1 for a bookkeeping rollout
+    layout_moves: int = 0  # non-stationary layout changes before it (0 in the stationary group)
+    layout_hash: str = ""  # fingerprint of the object positions
 
 
 class EpisodeRecorder(gym.Wrapper):
-    """Records every finished episode's vector return (sits right on the scenario env)."""
+    """Records every finished episode and drives the layout clock (sits right on the scenario env).
+
+    The layout of an episode is a function of the *protocol's* episode
+    counter, the same for every method: ``episode`` protocol episodes have
+    finished, and the next reset starts protocol episode ``episode``.  Inside
+    :meth:`bookkeeping` (a method's own value estimates) episodes run on the
+    current layout, are kept apart and never advance the counter; extra resets
+    (SB3 resets on every ``learn()``) do not advance it either.
+    """
 
     def __init__(self, env: gym.Env) -> None:
         super().__init__(env)
+        self.episode = 0  # protocol episodes finished so far
+        self.bookkeeping_episodes = 0  # bookkeeping rollouts finished so far
         self.finished: list[EpisodeRecord] = []
+        self.finished_bookkeeping: list[EpisodeRecord] = []
+        self._bookkeeping = False
         self._ret: np.ndarray | None = None
         self._len = 0
 
     def reset(self, **kwargs):
         self._ret, self._len = None, 0  # an unfinished episode is dropped
+        self.unwrapped.layout_episode = self.episode
         return self.env.reset(**kwargs)
 
     def step(self, action):
@@ -40,25 +58,55 @@ class EpisodeRecorder(gym.Wrapper):
         self._ret = np.array(r, dtype=np.float64) if self._ret is None else self._ret + r
         self._len += 1
         if terminated or truncated:
-            self.finished.append(EpisodeRecord(self._ret, self._len))
+            u = self.unwrapped
+            rec = EpisodeRecord(self._ret, self._len, -1, int(u.layout_moves), str(u.layout_hash))
+            if self._bookkeeping:
+                self.finished_bookkeeping.append(rec)
+                self.bookkeeping_episodes += 1
+            else:
+                rec.episode = self.episode
+                self.finished.append(rec)
+                self.episode += 1
             self._ret, self._len = None, 0
         return obs, r, terminated, truncated, info
 
+    @contextmanager
+    def bookkeeping(self) -> Iterator[None]:
+        """Episodes played inside are a method's own rollouts: current layout, not protocol episodes."""
+        self._bookkeeping, self._ret, self._len = True, None, 0
+        try:
+            yield
+        finally:
+            self._bookkeeping, self._ret, self._len = False, None, 0
+
+    def skip(self, episodes: int) -> None:
+        """Advance the protocol's clock without playing (a floor's training phase: it learns nothing)."""
+        self.episode += int(episodes)
+
     def pop(self) -> list[EpisodeRecord]:
         out, self.finished = self.finished, []
+        return out
+
+    def pop_bookkeeping(self) -> list[EpisodeRecord]:
+        out, self.finished_bookkeeping = self.finished_bookkeeping, []
         return out
 
 
 class Method(ABC):
     """A MORL method: builds a coverage set in the training phase, serves preferences in testing.
 
-    The protocol calls ``train_block(b)`` for ``b = 0 .. n_train_blocks() - 1``,
+    The protocol calls ``train_block(b, episodes)`` for every training block
+    (the same blocks for every method: ``protocol.episodes_per_preference``
+    episodes each, the last one shorter, ``protocol.train_episodes`` in all),
     then ``test_block(preference, episodes, b)`` for each test preference; it
-    checkpoints with ``save``/``load`` between blocks.
+    checkpoints with ``save``/``load`` between blocks.  A block must return
+    exactly ``episodes`` protocol episodes.  ``learns = False`` marks a floor:
+    its training phase is skipped (the layout clock still advances).
     """
 
     name: str = ""
     uses_skills: bool = False
+    learns: bool = True
 
     def __init__(self, cfg: DictConfig, env: gym.Env, seed: int, library: SkillLibrary | None = None) -> None:
         self.cfg = cfg
@@ -68,12 +116,8 @@ class Method(ABC):
         self.n_objectives = int(env.unwrapped.reward_space.shape[0])
 
     @abstractmethod
-    def n_train_blocks(self) -> int:
-        """How many training blocks the training phase has."""
-
-    @abstractmethod
-    def train_block(self, block: int) -> tuple[np.ndarray, list[EpisodeRecord]]:
-        """One training block; returns the preference it trained on and its episodes."""
+    def train_block(self, block: int, episodes: int) -> tuple[np.ndarray, list[EpisodeRecord]]:
+        """One training block of ``episodes`` episodes; returns the preference it trained on and its episodes."""
 
     @abstractmethod
     def test_block(self, preference: np.ndarray, episodes: int, block: int) -> list[EpisodeRecord]:
@@ -93,3 +137,31 @@ class Method(ABC):
 
     def close(self) -> None:
         self.recorder.close()
+
+
+class Floor(Method):
+    """A method that learns nothing (a floor of the comparison): no training phase, no coverage set."""
+
+    learns = False
+
+    def train_block(self, block: int, episodes: int):
+        raise NotImplementedError("a floor has no training phase; the protocol skips it")
+
+    def save(self, folder: Path) -> None:
+        folder.mkdir(parents=True, exist_ok=True)
+
+    def load(self, folder: Path) -> None:
+        pass
+
+    def coverage_set(self) -> list[dict[str, Any]]:
+        return []
+
+
+def play(env: gym.Env, act: Callable[[np.ndarray], np.ndarray], seeds: list[int]) -> None:
+    """One episode per seed with ``act(obs)``; the recorder under ``env`` keeps what they return."""
+    for s in seeds:
+        obs, _ = env.reset(seed=int(s))
+        done = False
+        while not done:
+            obs, _, terminated, truncated, _ = env.step(act(obs))
+            done = terminated or truncated

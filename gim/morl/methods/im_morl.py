@@ -6,7 +6,9 @@ for it from the steppingstone store; the optimiser then learns on the
 scalarised reward ``P . r``, its replay buffer either emptied (Algorithm 2's
 initialisation, ``protocol.relabel_replay=false``) or kept with every reward
 relabelled for ``P`` (the project's default, ``gim/morl/replay.py``).
-Testing phase: the same, online, with the test preference.
+Testing phase: RFPB bootstraps the policy for each test preference, which
+then learns online with exploration noise (``protocol.test_learning``, the
+same rule as every method's) or is served deterministically.
 """
 
 from __future__ import annotations
@@ -19,14 +21,14 @@ import numpy as np
 import torch
 from safetensors.torch import load_file, save_file
 
-from gim.ddpg import PolicyDDPG, make_ddpg
+from gim.ddpg import PolicyDDPG, deterministic_actor, make_ddpg, prepare_replay
 from gim.envs.wrappers import LinearScalarisation
 from gim.morl.explorer import PreferenceExplorer
-from gim.morl.methods.base import EpisodeRecord, Method
+from gim.morl.methods.base import EpisodeRecord, Method, play
 from gim.morl.replay import RelabellingReplayBuffer
 from gim.morl.rfpb import PolicyStore, Steppingstone, bootstrap, region_name
+from gim.runs import stream_seed
 from gim.skills.samplers import GimeParams
-from gim.skills.trainer import stream_seed
 
 TRAIN, TEST = 1, 2
 
@@ -39,9 +41,8 @@ class IMMORL(Method):
     def __init__(self, cfg, env, seed, library=None) -> None:
         super().__init__(cfg, env, seed, library)
         m = cfg.method
-        e = dict(m.explorer)
-        step = float(e.pop("step"))
-        self.explorer = PreferenceExplorer(stream_seed(self.seed, 21), GimeParams(**e), step=step)
+        step = float(cfg.protocol.preference_step)
+        self.explorer = PreferenceExplorer(stream_seed(self.seed, 21), GimeParams(**dict(m.explorer)), step=step)
         self.store = PolicyStore(self.n_objectives)
         self.kappa, self.window = float(m.kappa), int(m.window)
         self.relabel = bool(cfg.protocol.relabel_replay)
@@ -103,11 +104,7 @@ class IMMORL(Method):
 
         self.recorder.unwrapped.rebuild()  # same physics history from every checkpoint on
         self.model.env.seed(seed)
-        m = self.model
-        if self.relabel:  # updates begin at once when the kept buffer already holds learning_starts transitions
-            m.learning_starts = 0 if m.replay_buffer.size() >= self.learning_starts else self.learning_starts
-        else:
-            m.replay_buffer.reset()  # Algorithm 2: initialise the replay buffer
+        prepare_replay(self.model, self.relabel, self.learning_starts)
         self.recorder.pop()
         self.model.learn(total_timesteps=10**9, callback=StopTrainingOnMaxEpisodes(episodes), reset_num_timesteps=True)
         records = self.recorder.pop()
@@ -115,14 +112,10 @@ class IMMORL(Method):
         self.current.returns = (self.current.returns + scal)[-self.window :]
         return records
 
-    def n_train_blocks(self) -> int:
-        p = self.cfg.protocol
-        return max(1, int(p.train_episodes) // int(p.episodes_per_preference))
-
-    def train_block(self, block: int):
+    def train_block(self, block: int, episodes: int):
         arm, pref = self.explorer.choose_preference()
         self._switch(pref, stream_seed(self.seed, TRAIN, block, 1))
-        records = self._learn(int(self.cfg.protocol.episodes_per_preference), stream_seed(self.seed, TRAIN, block, 2))
+        records = self._learn(int(episodes), stream_seed(self.seed, TRAIN, block, 2))
         scal = [float(np.dot(pref, r.vector_return)) for r in records]
         info = self.explorer.observe(arm, scal)
         self.log.append({"phase": "train", "block": block, "w1": float(pref[0]), **info})
@@ -130,7 +123,19 @@ class IMMORL(Method):
 
     def test_block(self, preference, episodes, block):
         self._switch(np.asarray(preference), stream_seed(self.seed, TEST, block, 1))
-        return self._learn(int(episodes), stream_seed(self.seed, TEST, block, 2))
+        if bool(self.cfg.protocol.test_learning):
+            return self._learn(int(episodes), stream_seed(self.seed, TEST, block, 2))
+        self.recorder.unwrapped.rebuild()
+        self.recorder.pop()
+        play(
+            self.env,
+            deterministic_actor(self.model),
+            [stream_seed(self.seed, TEST, block, 3, e) for e in range(episodes)],
+        )
+        records = self.recorder.pop()
+        scal = [float(np.dot(self.last_preference, r.vector_return)) for r in records]
+        self.current.returns = (self.current.returns + scal)[-self.window :]
+        return records
 
     # -- checkpoints and the coverage set ------------------------------
     def _members(self) -> dict[str, Steppingstone]:

@@ -73,41 +73,111 @@ def max_possible_improvement(w: np.ndarray, S: list[np.ndarray], searched: list[
     return float(-res.fun - scalarised_max(S, w))
 
 
+class CornerSearch:
+    """OLS's outer loop, one solved weight at a time (what :func:`optimistic_linear_support` runs to the end).
+
+    ``next_weight()`` pops the corner weight of largest maximum possible
+    improvement (the simplex's ends first; None once none can improve by more
+    than ``epsilon``); ``add(w, v, payload)`` adds a solved weight's value
+    vector, keeping it when it improves ``S`` at ``w``; ``replace(i, v,
+    payload)`` puts a re-measured value in member ``i`` (OLS with reuse) and
+    searches the corners again.  Members are dicts with ``weight``, ``value``
+    and the caller's ``payload``.
+    """
+
+    def __init__(self, epsilon: float = 1e-6) -> None:
+        self.epsilon = float(epsilon)
+        self.members: list[dict[str, Any]] = []
+        self.searched: list[tuple[np.ndarray, float]] = []
+        self._counter = itertools.count()
+        self.queue: list[tuple[float, int, tuple[float, ...]]] = []
+        for w in ((1.0, 0.0), (0.0, 1.0)):
+            heapq.heappush(self.queue, (-np.inf, next(self._counter), w))
+
+    @property
+    def S(self) -> list[np.ndarray]:
+        return [np.asarray(m["value"], dtype=np.float64) for m in self.members]
+
+    def next_weight(self) -> np.ndarray | None:
+        if not self.queue:
+            return None
+        return np.array(heapq.heappop(self.queue)[2])
+
+    def add(self, w: np.ndarray, v: np.ndarray, payload: Any = None) -> bool:
+        """A solved corner weight; True when ``v`` joined ``S``."""
+        w, v = np.asarray(w, dtype=np.float64), np.asarray(v, dtype=np.float64)
+        S = self.S
+        joined = not S or float(np.dot(w, v)) > scalarised_max(S, w) + self.epsilon
+        if joined:
+            self.members = [m for m in self.members if not np.allclose(m["value"], v)]
+            self.members.append({"weight": w.tolist(), "value": v.tolist(), "payload": payload})
+        self.searched.append((w, scalarised_max(self.S, w)))
+        self._requeue()
+        return joined
+
+    def replace(self, i: int, v: np.ndarray, payload: Any = None) -> None:
+        """Member ``i`` retrained at its weight with its value measured again; the corners are searched again."""
+        self.members[i] = {**self.members[i], "value": np.asarray(v, dtype=np.float64).tolist(), "payload": payload}
+        S = self.S
+        self.searched = [(w, scalarised_max(S, w)) for w, _ in self.searched]
+        self._requeue()
+
+    def _requeue(self) -> None:
+        S = self.S
+        self.queue = []
+        for c in corner_weights(S):
+            if any(np.allclose(c, ws) for ws, _ in self.searched):
+                continue
+            delta = max_possible_improvement(c, S, self.searched)
+            if delta > self.epsilon:
+                heapq.heappush(self.queue, (-delta, next(self._counter), tuple(c)))
+
+    def state_dict(self) -> dict:
+        """JSON-able state without the payloads (the caller saves those per member)."""
+        return {
+            "members": [{"weight": m["weight"], "value": m["value"]} for m in self.members],
+            "searched": [[w.tolist(), u] for w, u in self.searched],
+            "queue": [[d, c, list(w)] for d, c, w in sorted(self.queue)],
+        }
+
+    def load_state_dict(self, state: dict, payloads: list[Any]) -> None:
+        self.members = [{**m, "payload": p} for m, p in zip(state["members"], payloads, strict=True)]
+        self.searched = [(np.array(w), float(u)) for w, u in state["searched"]]
+        self.queue = [(float(d), int(c), tuple(w)) for d, c, w in state["queue"]]
+        heapq.heapify(self.queue)
+        self._counter = itertools.count(max((c for _, c, _ in self.queue), default=0) + 1)
+
+
 def optimistic_linear_support(
     solve: Callable[[np.ndarray], np.ndarray],
     epsilon: float = 1e-6,
     max_iterations: int = 100,
 ) -> tuple[list[np.ndarray], list[tuple[np.ndarray, np.ndarray]]]:
     """OLS with a solver ``solve(w) -> value vector``; returns (partial CCS, [(weight, value), ...])."""
-    S: list[np.ndarray] = []
-    searched: list[tuple[np.ndarray, float]] = []
+    search = CornerSearch(epsilon)
     history: list[tuple[np.ndarray, np.ndarray]] = []
-    counter = itertools.count()
-    queue: list[tuple[float, int, tuple[float, ...]]] = []
-    for w in (np.array([1.0, 0.0]), np.array([0.0, 1.0])):
-        heapq.heappush(queue, (-np.inf, next(counter), tuple(w)))
     for _ in range(max_iterations):
-        if not queue:
+        w = search.next_weight()
+        if w is None:
             break
-        _, _, wt = heapq.heappop(queue)
-        w = np.array(wt)
         v = np.asarray(solve(w), dtype=np.float64)
         history.append((w, v))
-        if float(np.dot(w, v)) > scalarised_max(S, w) + epsilon or not S:
-            S = [s for s in S if not np.allclose(s, v)] + [v]
-        searched.append((w, scalarised_max(S, w)))
-        queue = []
-        for c in corner_weights(S):
-            if any(np.allclose(c, ws) for ws, _ in searched):
-                continue
-            delta = max_possible_improvement(c, S, searched)
-            if delta > epsilon:
-                heapq.heappush(queue, (-delta, next(counter), tuple(c)))
-    return S, history
+        search.add(w, v)
+    return search.S, history
 
 
 class OLS(Method):
-    """OLS on a robot scenario: one DDPG policy per corner weight, served by ``max w . V`` in testing."""
+    """OLS on a robot scenario: one DDPG policy per corner weight, served by ``max w . V`` in testing.
+
+    Every training block solves one weight for the block's episodes, warm-
+    started from the closest solved weight, and measures its value vector on
+    ``protocol.eval_episodes`` deterministic bookkeeping rollouts.  Once no
+    corner weight can improve by more than ``epsilon`` (the search has
+    converged) the remaining blocks are not left unused: OLS with reuse
+    retrains the members in turn at their own weights, warm-started from
+    themselves, puts their re-measured value vectors in ``S`` and searches the
+    corners again, so a changed value can open new corner weights.
+    """
 
     name = "ols"
 
@@ -116,69 +186,57 @@ class OLS(Method):
 
         super().__init__(cfg, env, seed, library)
         self.agent = ScalarAgent(cfg, self.recorder, seed)
-        m = cfg.method
-        self.epsilon = float(m.epsilon)
         self.eval_episodes = int(cfg.protocol.eval_episodes)
-        self.members: list[dict[str, Any]] = []  # {"weight", "value", "params"}
-        self.searched: list[tuple[np.ndarray, float]] = []
-        self.queue: list[tuple[float, tuple[float, ...]]] = [(-np.inf, (1.0, 0.0)), (-np.inf, (0.0, 1.0))]
+        self.search = CornerSearch(float(cfg.method.epsilon))
+        self.reuses = 0  # members retrained after convergence so far
+        self.log: list[dict[str, Any]] = []
 
-    def n_train_blocks(self) -> int:
-        p = self.cfg.protocol
-        per = int(p.episodes_per_preference) + self.eval_episodes
-        return max(1, int(p.train_episodes) // per)
+    @property
+    def members(self) -> list[dict[str, Any]]:
+        return self.search.members
 
-    def _S(self) -> list[np.ndarray]:
-        return [np.asarray(m["value"]) for m in self.members]
-
-    def train_block(self, block: int):
-        if not self.queue:  # converged within epsilon: the rest of the budget is not needed
-            return np.array([0.5, 0.5]), []
-        self.queue.sort()
-        _, wt = self.queue.pop(0)
-        w = np.array(wt)
-        closest = min(self.members, key=lambda m: np.abs(np.asarray(m["weight"]) - w).sum(), default=None)
-        self.agent.start(w, closest["params"] if closest else None, (self.seed, 1, block))
-        records = self.agent.learn(int(self.cfg.protocol.episodes_per_preference))
+    def train_block(self, block: int, episodes: int):
+        w = self.search.next_weight()
+        if w is not None:  # the corner search
+            closest = min(self.members, key=lambda m: np.abs(np.asarray(m["weight"]) - w).sum(), default=None)
+            start, what, i = (closest["payload"] if closest else None), "corner", -1
+        else:  # converged: retrain a member at its own weight (OLS with reuse)
+            i = self.reuses % len(self.members)
+            self.reuses += 1
+            w = np.asarray(self.members[i]["weight"], dtype=np.float64)
+            start, what = self.members[i]["payload"], "reuse"
+        self.agent.start(w, start, (self.seed, 1, block))
+        records = self.agent.learn(int(episodes))
         evals = self.agent.evaluate(self.eval_episodes)
         v = np.mean([r.vector_return for r in evals], axis=0)
-        S = self._S()
-        if not S or float(np.dot(w, v)) > scalarised_max(S, w) + self.epsilon:
-            self.members.append({"weight": w.tolist(), "value": v.tolist(), "params": self.agent.params()})
-        S = self._S()
-        self.searched.append((w, scalarised_max(S, w)))
-        self.queue = []
-        for c in corner_weights(S):
-            if any(np.allclose(c, ws) for ws, _ in self.searched):
-                continue
-            delta = max_possible_improvement(c, S, self.searched)
-            if delta > self.epsilon:
-                self.queue.append((-delta, tuple(c)))
-        return w, records + evals
+        if what == "corner":
+            joined = self.search.add(w, v, self.agent.params())
+        else:
+            self.search.replace(i, v, self.agent.params())
+            joined = True
+        self.log.append({"block": block, "kind": what, "w1": float(w[0]), "value": v.tolist(), "kept": joined})
+        return w, records
 
     def best_member(self, preference: np.ndarray) -> dict[str, Any]:
         return max(self.members, key=lambda m: float(np.dot(preference, m["value"])))
 
     def test_block(self, preference, episodes, block):
         m = self.best_member(np.asarray(preference))
-        self.agent.start(np.asarray(preference), m["params"], (self.seed, 2, block))
-        if bool(self.cfg.method.online_learning):
+        self.agent.start(np.asarray(preference), m["payload"], (self.seed, 2, block))
+        if bool(self.cfg.protocol.test_learning):
             return self.agent.learn(int(episodes))
-        return self.agent.evaluate(int(episodes))
+        return self.agent.evaluate(int(episodes), bookkeeping=False)
 
     def save(self, folder: Path) -> None:
         from safetensors.torch import save_file
 
         folder.mkdir(parents=True, exist_ok=True)
-        tensors = {f"m{i}/{k}": v.contiguous() for i, m in enumerate(self.members) for k, v in m["params"].items()}
+        tensors = {f"m{i}/{k}": v.contiguous() for i, m in enumerate(self.members) for k, v in m["payload"].items()}
         if tensors:
             save_file(tensors, str(folder / "policies.safetensors"))
-        meta = {
-            "members": [{"weight": m["weight"], "value": m["value"]} for m in self.members],
-            "searched": [[w.tolist(), u] for w, u in self.searched],
-            "queue": [[d, list(w)] for d, w in self.queue],
-        }
+        meta = {"search": self.search.state_dict(), "reuses": self.reuses, "log": self.log}
         (folder / "method.json").write_text(json.dumps(meta))
+        self.agent.save_replay(folder)
 
     def load(self, folder: Path) -> None:
         from safetensors.torch import load_file
@@ -186,18 +244,18 @@ class OLS(Method):
         meta = json.loads((folder / "method.json").read_text())
         f = folder / "policies.safetensors"
         tensors = load_file(str(f)) if f.is_file() else {}
-        self.members = []
-        for i, m in enumerate(meta["members"]):
-            params = {k.split("/", 1)[1]: v for k, v in tensors.items() if k.split("/", 1)[0] == f"m{i}"}
-            self.members.append({"weight": m["weight"], "value": m["value"], "params": params})
-        self.searched = [(np.array(w), float(u)) for w, u in meta["searched"]]
-        self.queue = [(float(d), tuple(w)) for d, w in meta["queue"]]
+        payloads = []
+        for i in range(len(meta["search"]["members"])):
+            payloads.append({k.split("/", 1)[1]: v for k, v in tensors.items() if k.split("/", 1)[0] == f"m{i}"})
+        self.search.load_state_dict(meta["search"], payloads)
+        self.reuses, self.log = int(meta["reuses"]), meta["log"]
+        self.agent.load_replay(folder)
 
     def coverage_set(self) -> list[dict[str, Any]]:
         return [
             {
                 "name": f"w1={m['weight'][0]:.3f}",
-                "params": {k: v for k, v in m["params"].items() if k.startswith("actor.")},
+                "params": {k: v for k, v in m["payload"].items() if k.startswith("actor.")},
                 "meta": {"region": m["weight"], "weight": m["weight"], "value": m["value"]},
             }
             for m in self.members

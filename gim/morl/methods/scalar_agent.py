@@ -3,16 +3,22 @@
 from __future__ import annotations
 
 import numpy as np
-import torch
 
-from gim.ddpg import PolicyDDPG, make_ddpg
+from gim.ddpg import PolicyDDPG, deterministic_actor, make_ddpg, prepare_replay
 from gim.envs.wrappers import LinearScalarisation
-from gim.morl.methods.base import EpisodeRecord, EpisodeRecorder
-from gim.skills.trainer import stream_seed
+from gim.morl.methods.base import EpisodeRecord, EpisodeRecorder, play
+from gim.morl.replay import RelabellingReplayBuffer
+from gim.runs import stream_seed
 
 
 class ScalarAgent:
-    """DDPG whose policy can be (re)started at a weight from given parameters, then learn or be evaluated."""
+    """DDPG whose policy can be (re)started at a weight from given parameters, then learn or be evaluated.
+
+    Its replay buffer follows ``protocol.relabel_replay`` as IM-MORL's and
+    GIM-MORL's do: kept across blocks with every reward relabelled for the
+    weight served now (a vector-critic model such as TLO's keeps the vectors
+    themselves), or emptied at every block.
+    """
 
     def __init__(self, cfg, recorder: EpisodeRecorder, seed: int, model_cls=None, wrap=None, **extra) -> None:
         self.cfg = cfg
@@ -20,7 +26,16 @@ class ScalarAgent:
         self.recorder = recorder
         n = recorder.unwrapped.reward_space.shape[0]
         self.env = (wrap or LinearScalarisation)(recorder, np.full(n, 1.0 / n))
-        self.model = make_ddpg(model_cls or PolicyDDPG, self.env, cfg.method.ddpg, stream_seed(self.seed, 31), **extra)
+        self.relabel = bool(cfg.protocol.relabel_replay)
+        cls = model_cls or PolicyDDPG
+        if self.relabel and "replay_buffer_class" not in extra and cls is PolicyDDPG:
+            extra = dict(
+                extra,
+                replay_buffer_class=RelabellingReplayBuffer,
+                replay_buffer_kwargs={"n_objectives": n, "info_key": "vector_reward"},
+            )
+        self.model = make_ddpg(cls, self.env, cfg.method.ddpg, stream_seed(self.seed, 31), **extra)
+        self.learning_starts = int(self.model.learning_starts)
 
     def start(self, weight: np.ndarray, params: dict | None, seed_parts: tuple[int, ...]) -> None:
         """A fresh actor-critic (loaded from ``params`` when given) serving ``weight``."""
@@ -34,32 +49,44 @@ class ScalarAgent:
             m.policy.load_state_dict(params)
         m.env.seed(stream_seed(*seed_parts, 7))
         self.env.preference = np.asarray(weight, dtype=np.float64)
+        if isinstance(m.replay_buffer, RelabellingReplayBuffer):
+            m.replay_buffer.preference = self.env.preference
         self._eval_seed = stream_seed(*seed_parts, 8)
 
     def learn(self, episodes: int) -> list[EpisodeRecord]:
         from stable_baselines3.common.callbacks import StopTrainingOnMaxEpisodes
 
-        self.model.replay_buffer.reset()
+        prepare_replay(self.model, self.relabel, self.learning_starts)
         self.recorder.pop()
         self.model.learn(total_timesteps=10**9, callback=StopTrainingOnMaxEpisodes(episodes), reset_num_timesteps=True)
         return self.recorder.pop()
 
-    def evaluate(self, episodes: int) -> list[EpisodeRecord]:
-        """Deterministic episodes of the current actor (no learning)."""
-        self.recorder.pop()
-        actor = self.model.actor
-        for e in range(episodes):
-            obs, _ = self.env.reset(seed=stream_seed(self._eval_seed, e))
-            done = False
-            while not done:
-                with torch.no_grad():
-                    act = actor(torch.as_tensor(obs).unsqueeze(0)).numpy()[0]
-                obs, _, term, trunc, _ = self.env.step(act)
-                done = term or trunc
-        return self.recorder.pop()
+    def evaluate(self, episodes: int, bookkeeping: bool = True) -> list[EpisodeRecord]:
+        """Deterministic episodes of the current actor (no learning).
+
+        ``bookkeeping``: a value estimate (current layout, not protocol
+        episodes); False: protocol episodes (a test block served without learning).
+        """
+        seeds = [stream_seed(self._eval_seed, e) for e in range(episodes)]
+        act = deterministic_actor(self.model)
+        if not bookkeeping:
+            self.recorder.pop()
+            play(self.env, act, seeds)
+            return self.recorder.pop()
+        with self.recorder.bookkeeping():
+            play(self.env, act, seeds)
+        return list(self.recorder.finished_bookkeeping[-episodes:])
 
     def params(self) -> dict:
         return {k: v.detach().clone() for k, v in self.model.policy.state_dict().items()}
+
+    def save_replay(self, folder) -> None:
+        if self.relabel:
+            self.model.replay_buffer.save_arrays(folder / "replay.npz")
+
+    def load_replay(self, folder) -> None:
+        if self.relabel:
+            self.model.replay_buffer.load_arrays(folder / "replay.npz")
 
     def close(self) -> None:
         self.env.close()

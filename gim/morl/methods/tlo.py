@@ -110,7 +110,14 @@ class TLODDPG(ActsFromTheStart, DDPG):
 
 
 class TLO(Method):
-    """TLO on a robot scenario: one vector-critic DDPG policy per threshold, served by ``max w . V``."""
+    """TLO on a robot scenario: one vector-critic DDPG policy per threshold, served by ``max w . V``.
+
+    The training blocks cycle through the thresholds (block ``b`` trains
+    threshold ``b mod k``, warm-started from that threshold's last policy), so
+    every threshold is trained and the whole budget is spent; each block ends
+    with ``protocol.eval_episodes`` bookkeeping rollouts that measure the
+    policy's value vector.
+    """
 
     name = "tlo"
 
@@ -132,34 +139,29 @@ class TLO(Method):
         )
         self.members: dict[int, dict[str, Any]] = {}  # threshold index -> {"value", "params"}
 
-    def n_train_blocks(self) -> int:
-        p = self.cfg.protocol
-        per = int(p.episodes_per_preference) + int(p.eval_episodes)
-        return max(1, int(self.cfg.protocol.train_episodes) // per)
-
     def _primary_weight(self) -> np.ndarray:
         w = np.zeros(self.n_objectives)
         w[self.primary] = 1.0
         return w
 
-    def train_block(self, block: int):
+    def train_block(self, block: int, episodes: int):
         k = block % len(self.thresholds)
         prev = self.members.get(k)
         self.agent.model.threshold = self.thresholds[k]
         self.agent.start(self._primary_weight(), prev["params"] if prev else None, (self.seed, 1, block))
-        records = self.agent.learn(int(self.cfg.protocol.episodes_per_preference))
+        records = self.agent.learn(int(episodes))
         evals = self.agent.evaluate(int(self.cfg.protocol.eval_episodes))
         v = np.mean([r.vector_return for r in evals], axis=0)
         self.members[k] = {"value": v.tolist(), "params": self.agent.params()}
-        return self._primary_weight(), records + evals
+        return self._primary_weight(), records
 
     def test_block(self, preference, episodes, block):
         k, m = max(self.members.items(), key=lambda kv: float(np.dot(preference, kv[1]["value"])))
         self.agent.model.threshold = self.thresholds[k]
         self.agent.start(np.asarray(preference), m["params"], (self.seed, 2, block))
-        if bool(self.cfg.method.online_learning):
+        if bool(self.cfg.protocol.test_learning):
             return self.agent.learn(int(episodes))
-        return self.agent.evaluate(int(episodes))
+        return self.agent.evaluate(int(episodes), bookkeeping=False)
 
     def save(self, folder: Path) -> None:
         from safetensors.torch import save_file
@@ -169,6 +171,7 @@ class TLO(Method):
         if tensors:
             save_file(tensors, str(folder / "policies.safetensors"))
         (folder / "method.json").write_text(json.dumps({str(k): m["value"] for k, m in self.members.items()}))
+        self.agent.save_replay(folder)
 
     def load(self, folder: Path) -> None:
         from safetensors.torch import load_file
@@ -180,6 +183,7 @@ class TLO(Method):
         for k, v in values.items():
             params = {n.split("/", 1)[1]: t for n, t in tensors.items() if n.split("/", 1)[0] == f"t{k}"}
             self.members[int(k)] = {"value": v, "params": params}
+        self.agent.load_replay(folder)
 
     def coverage_set(self) -> list[dict[str, Any]]:
         return [

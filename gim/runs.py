@@ -1,0 +1,58 @@
+"""Run folders shared by phase 1 and phase 2: seeds derived from integers, the resume state, config hashes.
+
+A long run writes ``<run folder>/checkpoint/state.json`` after every block
+(phase 1: cycle), atomically, with the hash of the config that decides its
+results; a run started again reads it and continues, or refuses when the
+folder holds a run with another config.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+import numpy as np
+from omegaconf import DictConfig, OmegaConf
+
+from gim.errors import UserError
+
+STATE = "state.json"
+
+
+def stream_seed(*parts: int) -> int:
+    """A 32-bit seed derived from integers (run seed, cycle, purpose, ...)."""
+    return int(np.random.SeedSequence([int(p) for p in parts]).generate_state(1)[0])
+
+
+def config_hash(cfg: DictConfig, keys: tuple[str, ...], **extra: str) -> str:
+    """Hash of the config nodes ``keys`` (resolved against the root) plus ``extra`` strings."""
+    full = OmegaConf.to_container(cfg, resolve=True)
+    part = {k: full[k] for k in keys}
+    part.update(extra)
+    return hashlib.sha256(json.dumps(part, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def read_state(ckpt: Path) -> dict:
+    """The checkpoint's state (empty when there is none); UserError on an unreadable one."""
+    path = ckpt / STATE
+    if not path.is_file():
+        return {}
+    try:
+        return json.loads(path.read_text())
+    except ValueError as exc:
+        raise UserError(f"unreadable checkpoint {path}: {exc}; delete {ckpt.parent} to start over") from exc
+
+
+def write_state(ckpt: Path, state: dict) -> None:
+    """Write the state atomically: a kill leaves the old one or the new one, never half of one."""
+    ckpt.mkdir(parents=True, exist_ok=True)
+    tmp = ckpt / (STATE + ".tmp")
+    tmp.write_text(json.dumps(state))
+    tmp.replace(ckpt / STATE)
+
+
+def check_same_config(state: dict, expected_hash: str, run_dir: Path) -> None:
+    """Refuse to continue a run folder written with another config."""
+    if state and state.get("config_hash") != expected_hash:
+        raise UserError(f"{run_dir} holds a run with a different config; delete it or set another runs_dir")
