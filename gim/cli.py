@@ -172,9 +172,18 @@ def report(
     import tempfile
 
     from gim.config import compose
-    from gim.evaluation.report import build_report, load_records, method_key, records_from_mlflow, write_report
+    from gim.evaluation.report import (
+        build_report,
+        load_records,
+        log_statistics,
+        method_key,
+        records_from_mlflow,
+        write_report,
+    )
 
     methods = [method_key(m) for m in compare.split(",") if m.strip()]
+    if not methods:
+        raise UserError("--compare is empty; name methods like ols,tlo,im-morl")
     cfg = compose(list(overrides or []))
     references = {s: list(compose([f"scenario={s}"]).scenario.hv_reference) for s in ("sar", "ts", "rg")}
     expected = None
@@ -192,22 +201,13 @@ def report(
     md, figs, result = build_report(records, methods, references, expected)
     target = out or (Path(cfg.runs_dir) / "report")
     html, mdfile = write_report(md, figs, target)
-    _log_report(cfg, target)
+    log_statistics(result, target, cfg.experiment, cfg.runs_dir, records.morl)
     typer.echo(f"wrote {html} and {mdfile}")
     for m in result["missing"]:
         typer.echo(f"  missing: {m}")
     for c in result["claims"]:
-        typer.echo(f"  {'reproduced' if c['verdict'] else 'not reproduced'}: {c['claim']} ({c['measured']})")
-
-
-def _log_report(cfg, folder: Path) -> None:
-    import mlflow
-
-    from gim.tracking import ensure_experiment
-
-    exp = ensure_experiment(cfg.experiment, cfg.runs_dir)
-    with mlflow.start_run(experiment_id=exp, run_name="report", tags={"phase": "report"}):
-        mlflow.log_artifacts(str(folder), artifact_path="report")
+        why = f"; {c['reason']}" if c["reason"] else ""
+        typer.echo(f"  {c['verdict']}: {c['claim']} ({c['measured']}{why})")
 
 
 @app.command("reproduce")

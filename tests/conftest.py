@@ -62,6 +62,26 @@ FORWARD = [1.0, 1.0, 1.0, 1.0]
 __all__ = ["ArenaEnv", "ResourceGatheringEnv", "SearchRescueEnv", "TreasureSearchEnv"]
 
 
+def constant_library(tmp_path):
+    """A library whose skill j always outputs the action [a_j, a_j, 1, 1] with distinct a_j (in tmp_path/lib)."""
+    import gymnasium as gym
+    import torch
+
+    from gim.skills.library import SkillLibrary, actor_network
+    from gim.skills.rewards import SKILL_NAMES
+
+    actors = {}
+    for j, name in enumerate(SKILL_NAMES):
+        net = actor_network(144, 4, [8])
+        with torch.no_grad():
+            for p in net.parameters():
+                p.zero_()
+            net[-2].bias.copy_(torch.atanh(torch.tensor([-0.9 + 0.2 * j, -0.9 + 0.2 * j, 0.5, 0.5])))
+        actors[name] = net
+    SkillLibrary.save(tmp_path / "lib", actors, gym.spaces.Box(0, 1, (144,)), gym.spaces.Box(-1, 1, (4,)), [8], {}, {})
+    return SkillLibrary.load(tmp_path / "lib")
+
+
 GIM_CLI = (sys.executable, "-m", "gim.cli")  # the CLI as a subprocess, with this interpreter
 
 

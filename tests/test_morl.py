@@ -18,10 +18,8 @@ from gim.morl.hddpg import HDDPG, SkillExecution, decode_skill
 from gim.morl.methods.base import EpisodeRecorder
 from gim.morl.protocol import preference_schedule, run_protocol
 from gim.morl.rfpb import PolicyStore, Steppingstone, bootstrap, fuzzy_membership, memberships, robustness
-from gim.skills.library import SkillLibrary, actor_network
-from gim.skills.rewards import SKILL_NAMES
 
-from conftest import GIM_CLI, run_sweep
+from conftest import GIM_CLI, constant_library, run_sweep
 
 LOW, MED, HIGH = 0, 1, 2
 
@@ -93,20 +91,6 @@ def test_decoding_maps_ends_and_midpoints_to_the_right_skill():
     assert decode_skill(5.0, 4) == 3
 
 
-def constant_library(tmp_path):
-    """A library whose skill j always outputs the action [a_j, a_j, 1, 1] with distinct a_j."""
-    actors = {}
-    for j, name in enumerate(SKILL_NAMES):
-        net = actor_network(144, 4, [8])
-        with torch.no_grad():
-            for p in net.parameters():
-                p.zero_()
-            net[-2].bias.copy_(torch.atanh(torch.tensor([-0.9 + 0.2 * j, -0.9 + 0.2 * j, 0.5, 0.5])))
-        actors[name] = net
-    SkillLibrary.save(tmp_path / "lib", actors, gym.spaces.Box(0, 1, (144,)), gym.spaces.Box(-1, 1, (4,)), [8], {}, {})
-    return SkillLibrary.load(tmp_path / "lib")
-
-
 def test_skill_execution_runs_the_chosen_skill_for_skill_steps(tmp_path):
     lib = constant_library(tmp_path)
     base = gym.make("gim/TreasureSearch-v0", disable_env_checker=True)
@@ -170,7 +154,11 @@ def test_the_test_schedule_is_the_paper_table_in_order():
 @pytest.mark.parametrize(
     "override, message",
     [
-        ("method=nsga", "gim: error: unknown method 'nsga'; valid choices: gim_morl, im_morl, ols, random_skills, tlo"),
+        (
+            "method=nsga",
+            "gim: error: unknown method 'nsga'; valid choices: gim_morl, im_morl, ols, random_actions, "
+            "random_skills, tlo",
+        ),
         (
             "protocol.test_preferences=[[0.5,0.6]]",
             "gim: error: test preference 1 [0.5, 0.6] must be non-negative and sum to 1 (sums to 1.1)",
@@ -180,6 +168,11 @@ def test_the_test_schedule_is_the_paper_table_in_order():
             "gim: error: test preference 1 [0.2, 0.3, 0.5] has 3 weights; scenario 'ts' has 2 objectives",
         ),
         ("env.camera.format=image", "gim: error: skill library spaces (observation 144, action 4) do not match"),
+        (
+            "protocol.train_episodes=5",
+            "gim: error: 5 training blocks (5 episodes / 1 per block) are too few: the preference explorer has 3 "
+            "candidate preferences and needs at least 6 blocks",
+        ),
     ],
 )
 def test_bad_morl_input_is_one_line_exit_2_and_leaves_nothing(tmp_path, override, message):
@@ -230,7 +223,7 @@ def test_smoke_protocol_finishes_everywhere(tmp_path, monkeypatch, scenario, sta
     import pandas as pd
 
     df = pd.read_csv(out / "episodes.csv")
-    assert (df.phase == "test").sum() == 10 and (df.phase == "train").sum() == 4
+    assert (df.phase == "test").sum() == 10 and (df.phase == "train").sum() == 6 == s["train_episodes_used"]
     assert df[df.phase == "test"].w1.tolist() == [p[0] for p in PAPER_TEST_PREFERENCES]
     np.testing.assert_allclose(df.scalarised, df.w1 * df.return1 + df.w2 * df.return2)
     manifest = json.loads((out / "coverage_set" / "manifest.json").read_text())

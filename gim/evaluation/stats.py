@@ -1,15 +1,33 @@
-"""Statistics: Wilcoxon signed-rank tests paired by run seed, Holm-corrected, and improvements."""
+"""Statistics: Wilcoxon signed-rank tests paired by run seed, Holm-corrected, their power, and effect sizes.
+
+Every comparison uses the seeds both methods have (the others are named by
+the caller).  Beside each p-value:
+
+- the *attainable* p: the smallest Holm-adjusted p the test could give with
+  its pairs, i.e. the Holm adjustment of every test in the family reaching
+  its own smallest exact p, ``2 / 2**n`` with ``n`` its non-zero differences
+  (zero differences are dropped, as SciPy's default ``zero_method`` does);
+  a test whose attainable p is at least 0.05 cannot be significant whatever
+  its data, and a claim that rests on it is untestable;
+- the paired Hodges-Lehmann difference (the median of the Walsh averages of
+  the differences) with its exact 95 % confidence interval from the
+  signed-rank distribution (written here: SciPy has neither);
+- the Vargha-Delaney A12, ``P(ours > theirs) + P(ours = theirs) / 2`` over all
+  pairs of runs, from SciPy's Mann-Whitney U.
+"""
 
 from __future__ import annotations
 
 import numpy as np
+
+ALPHA = 0.05
 
 
 def holm(p_values: list[float]) -> list[float]:
     """Holm-Bonferroni adjusted p-values, in the input's order."""
     p = np.asarray(p_values, dtype=np.float64)
     m = len(p)
-    order = np.argsort(p)
+    order = np.argsort(p, kind="stable")
     adjusted = np.empty(m)
     running = 0.0
     for rank, i in enumerate(order):
@@ -25,8 +43,51 @@ def percentage_improvement(ours: np.ndarray, theirs: np.ndarray) -> float:
 
 
 def min_wilcoxon_p(n_pairs: int) -> float:
-    """The smallest two-sided p-value an exact signed-rank test on ``n_pairs`` pairs can give."""
-    return 2.0 / 2**n_pairs if n_pairs > 0 else 1.0
+    """The smallest two-sided p-value an exact signed-rank test on ``n_pairs`` non-zero pairs can give."""
+    return min(1.0, 2.0 / 2**n_pairs) if n_pairs > 0 else 1.0
+
+
+def nonzero_pairs(differences: np.ndarray) -> int:
+    return int(np.count_nonzero(np.asarray(differences, dtype=np.float64)))
+
+
+def signed_rank_null_cdf(n: int) -> np.ndarray:
+    """``P(T+ <= t)`` for ``t = 0 .. n(n+1)/2`` under the null (exact: subsets of ranks 1..n)."""
+    total = n * (n + 1) // 2
+    counts = np.zeros(total + 1)
+    counts[0] = 1.0
+    for r in range(1, n + 1):
+        counts[r:] = counts[r:] + counts[: total + 1 - r].copy()
+    return np.cumsum(counts) / 2.0**n
+
+
+def hodges_lehmann(differences: np.ndarray, confidence: float = 0.95) -> tuple[float, float, float]:
+    """Paired Hodges-Lehmann estimate and its exact confidence interval (nan bounds when n is too small)."""
+    d = np.asarray(differences, dtype=np.float64)
+    n = len(d)
+    if n == 0:
+        return float("nan"), float("nan"), float("nan")
+    i, j = np.triu_indices(n)
+    walsh = np.sort((d[i] + d[j]) / 2.0)
+    estimate = float(np.median(walsh))
+    cdf = signed_rank_null_cdf(n)
+    below = np.nonzero(cdf <= (1.0 - confidence) / 2.0)[0]
+    if below.size == 0:  # even T+ = 0 is too likely: no interval at this confidence
+        return estimate, float("nan"), float("nan")
+    # k = t + 1 with t the largest rank sum of lower-tail probability <= (1 - confidence) / 2: the
+    # interval runs from the k-th smallest to the k-th largest Walsh average (0-based index t)
+    t = int(below[-1])
+    return estimate, float(walsh[t]), float(walsh[len(walsh) - 1 - t])
+
+
+def vargha_delaney_a12(ours: np.ndarray, theirs: np.ndarray) -> float:
+    """``P(X > Y) + P(X = Y) / 2`` for X from ``ours``, Y from ``theirs`` (0.5: no effect)."""
+    from scipy.stats import mannwhitneyu
+
+    a, b = np.asarray(ours, dtype=np.float64), np.asarray(theirs, dtype=np.float64)
+    if len(a) == 0 or len(b) == 0:
+        return float("nan")
+    return float(mannwhitneyu(a, b, alternative="two-sided").statistic) / (len(a) * len(b))
 
 
 def paired_wilcoxon(ours: dict[int, float], theirs: dict[int, float]) -> dict:
@@ -36,24 +97,37 @@ def paired_wilcoxon(ours: dict[int, float], theirs: dict[int, float]) -> dict:
     seeds = sorted(set(ours) & set(theirs))
     a = np.array([ours[s] for s in seeds])
     b = np.array([theirs[s] for s in seeds])
+    d = a - b
+    n_nz = nonzero_pairs(d)
     out = {
         "n_pairs": len(seeds),
+        "n_nonzero": n_nz,
+        "seeds": seeds,
+        "dropped_seeds": sorted(set(ours) ^ set(theirs)),
         "mean_ours": float(a.mean()) if seeds else float("nan"),
         "mean_theirs": float(b.mean()) if seeds else float("nan"),
+        "wins": int((d > 0).sum()),
+        "ties": int((d == 0).sum()),
+        "losses": int((d < 0).sum()),
     }
-    if len(seeds) == 0 or np.allclose(a, b):
+    if n_nz == 0:
         out.update(statistic=float("nan"), p=1.0)
     else:
         res = wilcoxon(a, b, alternative="two-sided")
         out.update(statistic=float(res.statistic), p=float(res.pvalue))
+    hl, lo, hi = hodges_lehmann(d)
+    out.update(hl=hl, hl_low=lo, hl_high=hi, a12=vargha_delaney_a12(a, b))
     out["improvement_pct"] = percentage_improvement(a, b) if seeds else float("nan")
-    out["can_reach_005"] = min_wilcoxon_p(len(seeds)) < 0.05
+    out["min_p"] = min_wilcoxon_p(n_nz)
     return out
 
 
 def comparison_table(ours: dict[int, float], others: dict[str, dict[int, float]]) -> list[dict]:
-    """GIM-MORL against each other method: Wilcoxon p, Holm-adjusted p, improvement of the means."""
+    """One Holm family: ours against each other method; p, Holm p, attainable Holm p, effect sizes."""
     rows = [{"method": name, **paired_wilcoxon(ours, vals)} for name, vals in others.items()]
     for row, adj in zip(rows, holm([r["p"] for r in rows]), strict=True):
         row["p_holm"] = adj
+    for row, adj in zip(rows, holm([r["min_p"] for r in rows]), strict=True):
+        row["attainable_p"] = adj
+        row["can_reach_005"] = adj < ALPHA
     return rows

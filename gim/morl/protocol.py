@@ -221,7 +221,7 @@ def run_protocol(cfg: DictConfig, progress: bool = True) -> dict:
                 bar.set_postfix_str(f"{phase} w1={pref[0]:.2f} {what}")
                 bar.update(1)
             bar.close()
-            summary = _finish(cfg, out, rows, method, prefs)
+            summary = _finish(cfg, out, rows, method, prefs, run.info.run_id)
             mlflow.log_metrics(
                 {
                     "sum_of_median_rewards": summary["sum_of_median_rewards"],
@@ -258,7 +258,7 @@ def _row(phase: str, block: int, pref: np.ndarray, rec) -> dict:
     return row
 
 
-def _finish(cfg: DictConfig, out: Path, rows: list[dict], method, prefs) -> dict:
+def _finish(cfg: DictConfig, out: Path, rows: list[dict], method, prefs, mlflow_run_id: str) -> dict:
     import pandas as pd
     from safetensors.torch import save_file
 
@@ -302,6 +302,7 @@ def _finish(cfg: DictConfig, out: Path, rows: list[dict], method, prefs) -> dict
         "train_episodes_used": int((df.phase == "train").sum()),
         "bookkeeping_episodes": int((df.phase == "bookkeeping").sum()),
         "rules": rules_of(cfg),
+        "mlflow_run_id": mlflow_run_id,
     }
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
     (out / "config.yaml").write_text(OmegaConf.to_yaml(cfg))

@@ -1,0 +1,190 @@
+"""Loading the records a report is made of: run folders under ``runs/``, or the same files from MLflow.
+
+- phase 1: ``skills/<sampler>/seed<k>/metrics.json`` (success and exploration
+  per skill) and ``cycles.csv`` (every cycle's success per skill: the
+  learning curves);
+- phase 2: ``morl/<scenario>/<group>/<method>/seed<k>/summary.json`` and
+  ``episodes.csv`` (its training rows: the learning curves).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from gim.errors import UserError
+from gim.evaluation.metrics import normalised_hypervolumes
+from gim.skills.rewards import SKILL_NAMES
+
+
+@dataclass
+class Records:
+    skills: pd.DataFrame  # sampler, seed, skill, success, exploration
+    morl: list[dict]  # summary.json contents
+    skill_curves: pd.DataFrame = field(default_factory=pd.DataFrame)  # sampler, seed, cycle, skill, success
+    train_curves: pd.DataFrame = field(default_factory=pd.DataFrame)  # method, scenario, group, seed, episode, ret
+    problems: list[str] = field(default_factory=list)
+
+
+def _read_json(path: Path) -> dict:
+    try:
+        return json.loads(path.read_text())
+    except (OSError, ValueError) as exc:
+        raise UserError(f"unreadable record {path}: {exc}") from exc
+
+
+def _read_csv(path: Path, needed: tuple[str, ...]) -> pd.DataFrame | None:
+    """A run's table, or None when the run kept none (records from MLflow); UserError when it is unreadable."""
+    if not path.is_file():
+        return None
+    try:
+        df = pd.read_csv(path)
+    except (OSError, ValueError, pd.errors.EmptyDataError) as exc:
+        raise UserError(f"unreadable record {path}: {exc}") from exc
+    lacking = [c for c in needed if c not in df.columns]
+    if lacking:
+        raise UserError(f"unreadable record {path}: it lacks the column(s) {', '.join(lacking)}")
+    return df
+
+
+def load_records(runs: Path) -> Records:
+    """Every finished run under ``runs`` (UserError when there is none)."""
+    if not runs.is_dir():
+        raise UserError(f"no records at {runs}: not a folder; run 'gim skills train' / 'gim morl run' first")
+    rows, curves = [], []
+    for f in sorted(runs.glob("skills/*/seed*/metrics.json")):
+        data = _read_json(f)
+        sampler, seed = f.parent.parent.name, int(f.parent.name[4:])
+        for skill in SKILL_NAMES:
+            try:
+                rows.append(
+                    {
+                        "sampler": sampler,
+                        "seed": seed,
+                        "skill": skill,
+                        "success": float(data["success"][skill]),
+                        "exploration": float(data["exploration"][skill]),
+                    }
+                )
+            except (KeyError, TypeError, ValueError) as exc:
+                raise UserError(f"unreadable record {f}: missing {exc}") from exc
+        cyc = _read_csv(f.parent / "cycles.csv", ("cycle",))
+        if cyc is not None:
+            for skill in SKILL_NAMES:
+                if f"success/{skill}" in cyc:
+                    curves.append(
+                        pd.DataFrame(
+                            {
+                                "sampler": sampler,
+                                "seed": seed,
+                                "cycle": cyc.cycle.values,
+                                "skill": skill,
+                                "success": cyc[f"success/{skill}"].values,
+                            }
+                        )
+                    )
+    morl, train = [], []
+    for f in sorted(runs.glob("morl/*/*/*/seed*/summary.json")):
+        data = _read_json(f)
+        needed = ("method", "scenario", "group", "seed", "median_scalarised", "mean_vector_returns")
+        if not isinstance(data, dict) or any(k not in data for k in needed):
+            raise UserError(f"unreadable record {f}: it lacks one of {', '.join(needed)}")
+        morl.append(data)
+        ep = _read_csv(f.parent / "episodes.csv", ("phase", "scalarised"))
+        if ep is not None:
+            t = ep[ep.phase == "train"].reset_index(drop=True)
+            if len(t):
+                train.append(
+                    pd.DataFrame(
+                        {
+                            "method": data["method"],
+                            "scenario": data["scenario"],
+                            "group": data["group"],
+                            "seed": int(data["seed"]),
+                            "episode": np.arange(len(t)),
+                            "ret": t.scalarised.values,
+                        }
+                    )
+                )
+    if not rows and not morl:
+        raise UserError(f"no records under {runs}: run 'gim skills train' and 'gim morl run' (or make reproduce) first")
+    return Records(
+        pd.DataFrame(rows, columns=["sampler", "seed", "skill", "success", "exploration"]),
+        morl,
+        pd.concat(curves, ignore_index=True) if curves else pd.DataFrame(),
+        pd.concat(train, ignore_index=True) if train else pd.DataFrame(),
+    )
+
+
+def records_from_mlflow(experiment: str, runs_dir: str, dest: Path) -> Path:
+    """Download the records of an MLflow experiment into ``dest`` in the run-folder layout."""
+    import mlflow
+
+    from gim.tracking import tracking_uri
+
+    mlflow.set_tracking_uri(tracking_uri(runs_dir))
+    exp = mlflow.get_experiment_by_name(experiment)
+    if exp is None:
+        raise UserError(f"no MLflow experiment '{experiment}' at {mlflow.get_tracking_uri()}")
+    client = mlflow.tracking.MlflowClient()
+    for run in client.search_runs([exp.experiment_id]):
+        p = run.data.params
+        phase = run.data.tags.get("phase")
+        try:
+            if phase == "skills":
+                out = dest / "skills" / p["sampler.name"] / f"seed{p['seed']}"
+                out.mkdir(parents=True, exist_ok=True)
+                client.download_artifacts(run.info.run_id, "metrics.json", str(out))
+                client.download_artifacts(run.info.run_id, "cycles.csv", str(out))
+            elif phase == "morl":
+                group = "stationary" if p["stationary"] == "True" else "nonstationary"
+                out = dest / "morl" / p["scenario.name"] / group / p["method.name"] / f"seed{p['seed']}"
+                out.mkdir(parents=True, exist_ok=True)
+                client.download_artifacts(run.info.run_id, "summary.json", str(out))
+                client.download_artifacts(run.info.run_id, "episodes.csv", str(out))
+        except Exception:  # an unfinished run has no artifacts yet: it is reported as missing
+            continue
+    return dest
+
+
+def morl_frame(records: Records) -> pd.DataFrame:
+    """One row per phase-2 run: its method, scenario, group, seed, sum of median rewards and test points."""
+    rows = []
+    for r in records.morl:
+        rows.append(
+            {
+                "method": r["method"],
+                "scenario": r["scenario"],
+                "group": r["group"],
+                "seed": int(r["seed"]),
+                "budget": r.get("budget", "?"),
+                "sum_median": float(np.sum(r["median_scalarised"])),
+                "medians": r["median_scalarised"],
+                "points": np.asarray(r["mean_vector_returns"], dtype=float),
+                "rules": r.get("rules", {}),
+            }
+        )
+    cols = ["method", "scenario", "group", "seed", "budget", "sum_median", "medians", "points", "rules"]
+    return pd.DataFrame(rows, columns=cols)
+
+
+def add_hypervolume(df: pd.DataFrame, references: dict[str, list[float]]) -> pd.DataFrame:
+    """Normalised hypervolume per run, against the union of all methods' points per scenario and group."""
+    df = df.copy()
+    df["hv"] = np.nan
+    for (scen, _group), part in df.groupby(["scenario", "group"]):
+        ref = np.asarray(references[scen], dtype=float)
+        hv = normalised_hypervolumes({i: row.points for i, row in part.iterrows()}, ref)
+        for i, v in hv.items():
+            df.loc[i, "hv"] = v
+    return df
+
+
+def per_seed(df: pd.DataFrame, method: str, scen: str, group: str, col: str) -> dict[int, float]:
+    """``{seed: value}`` of one method's runs in one scenario and group."""
+    part = df[(df.method == method) & (df.scenario == scen) & (df.group == group)]
+    return {int(s): float(v) for s, v in zip(part.seed, part[col], strict=True)}

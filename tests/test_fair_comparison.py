@@ -1,0 +1,169 @@
+"""A fair comparison: the same layouts, the same training budget and the same rules for every method, and floors."""
+
+import json
+import shutil
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from gim.config import compose, config_dir
+from gim.errors import UserError
+from gim.evaluation.rules import rule_differences, rules_of
+from gim.morl.methods import methods
+from gim.morl.methods.base import Floor, play
+from gim.morl.methods.ols import CornerSearch
+from gim.morl.protocol import run_protocol, train_block_sizes
+
+from conftest import constant_library
+
+
+def test_every_method_meets_the_same_layouts_and_spends_the_whole_training_budget(tmp_path, monkeypatch):
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path}/mlflow.db")
+    constant_library(tmp_path)
+    every = 3  # the smoke budget's env.nonstationary.every_episodes
+    frames, summaries = {}, {}
+    for m in methods():
+        cfg = compose(
+            ["scenario=ts", "stationary=false", f"method={m}", f"skills={tmp_path / 'lib'}", f"runs_dir={tmp_path}"]
+        )
+        assert int(cfg.env.nonstationary.every_episodes) == every
+        summaries[m] = run_protocol(cfg, progress=False)
+        frames[m] = pd.read_csv(tmp_path / "morl" / "ts" / "nonstationary" / m / "seed0" / "episodes.csv")
+    n_train = int(cfg.protocol.train_episodes)
+    reference = None
+    for m, df in frames.items():
+        played = df[df.phase != "bookkeeping"]
+        learns = m not in methods("floor")
+        # every learner spends exactly the training budget; a floor learns nothing and plays none of it
+        assert summaries[m]["train_episodes_used"] == (n_train if learns else 0)
+        assert (played.phase == "train").sum() == (n_train if learns else 0)
+        # protocol episodes are numbered by the protocol's clock, the layout is a function of that number alone
+        first = 0 if learns else n_train
+        assert played.episode.tolist() == list(range(first, n_train + 10))
+        assert played.layout.tolist() == [e // every for e in played.episode]
+        if learns:
+            if reference is None:
+                reference = played[["episode", "layout", "layout_hash"]].reset_index(drop=True)
+            pd.testing.assert_frame_equal(
+                played[["episode", "layout", "layout_hash"]].reset_index(drop=True), reference
+            )
+        else:
+            test = played[played.phase == "test"][["episode", "layout", "layout_hash"]].reset_index(drop=True)
+            pd.testing.assert_frame_equal(test, reference[reference.episode >= n_train].reset_index(drop=True))
+    # the object positions change exactly where the schedule moves them
+    changed = (reference.layout_hash != reference.layout_hash.shift()).tolist()[1:]
+    assert changed == [e % every == 0 for e in reference.episode[1:]]
+    # OLS and TLO measure their value vectors on bookkeeping rollouts, which never count as protocol episodes
+    for m in ("ols", "tlo"):
+        book = frames[m][frames[m].phase == "bookkeeping"]
+        assert len(book) == summaries[m]["bookkeeping_episodes"] == n_train * int(cfg.protocol.eval_episodes)
+        assert (book.episode == -1).all()
+    assert summaries["gim_morl"]["bookkeeping_episodes"] == 0
+
+
+def test_the_training_blocks_are_the_same_for_every_method_and_the_last_may_be_short():
+    cfg = compose(["budget=default"])
+    assert train_block_sizes(cfg) == [10] * 24
+    cfg = compose(["protocol.train_episodes=23", "protocol.episodes_per_preference=4", "protocol.preference_step=1"])
+    assert train_block_sizes(cfg) == [4, 4, 4, 4, 4, 3]
+
+
+@pytest.mark.parametrize(
+    "overrides, message",
+    [
+        (
+            ["budget=default", "protocol.train_episodes=40", "protocol.episodes_per_preference=8"],
+            "5 training blocks (40 episodes / 8 per block) are too few: the preference explorer has 11 candidate "
+            "preferences and needs at least 22 blocks",
+        ),
+        (["scenario=ts", "protocol.preference_step=1", "protocol.train_episodes=4"], "4 training blocks are fewer"),
+        (["protocol.preference_step=0"], "protocol.preference_step must be in (0, 1] (got 0)"),
+    ],
+)
+def test_a_budget_too_small_for_a_method_is_refused_before_anything_runs(tmp_path, overrides, message):
+    cfg = compose([*overrides, "method=ols", f"runs_dir={tmp_path}"])
+    with pytest.raises(UserError, match=message.replace("(", r"\(").replace(")", r"\)")):
+        run_protocol(cfg, progress=False)
+    assert not (tmp_path / "morl").exists()
+
+
+def test_every_shipped_budget_lets_the_explorer_choose():
+    for budget in ("smoke", "default", "paper"):
+        cfg = compose([f"budget={budget}"])
+        arms = round(1 / float(cfg.protocol.preference_step)) + 1
+        assert len(train_block_sizes(cfg)) >= 2 * arms, budget
+
+
+def test_ols_with_reuse_a_remeasured_member_opens_a_new_corner_weight():
+    search = CornerSearch(epsilon=1e-6)
+    points = [np.array([10.0, 0.0]), np.array([0.0, 10.0])]
+    while (w := search.next_weight()) is not None:
+        search.add(w, max(points, key=lambda p: w @ p), payload=tuple(w))
+    # converged: the two ends plus (0.5, 0.5), whose value 5 improved nothing
+    assert [m["value"] for m in search.members] == [[10.0, 0.0], [0.0, 10.0]]
+    assert [tuple(w) for w, _ in search.searched] == [(1.0, 0.0), (0.0, 1.0), (0.5, 0.5)]
+    # member 0, retrained at its weight (1, 0), measures (10, 6): S's envelope gets a kink at w1 = 4/14,
+    # where the searched bounds (v1 <= 10, v2 <= 10, v1 + v2 <= 16) allow 62/7 against S's 50/7
+    search.replace(0, np.array([10.0, 6.0]), payload="retrained")
+    assert search.members[0]["payload"] == "retrained" and search.members[0]["weight"] == [1.0, 0.0]
+    assert [u for _, u in search.searched] == [10.0, 10.0, 8.0]
+    w = search.next_weight()
+    np.testing.assert_allclose(w, [2 / 7, 5 / 7])
+    assert search.next_weight() is None
+
+
+def test_one_rule_for_all_names_every_rule_that_differs_from_the_paper():
+    default = rules_of(compose(["budget=default"]))
+    assert default == {"relabel_replay": True, "atomic_train_freq": 5, "test_learning": True, "nonstationary_every": 6}
+    paper = rules_of(compose(["budget=paper"]))
+    assert rule_differences([paper]) == []
+    lines = rule_differences([default, default])
+    assert len(lines) == 3
+    assert lines[1].startswith("IM-MORL, OLS and TLO make one gradient step per 5 control steps")
+    assert "every 6 episodes" in lines[2]
+
+
+def test_every_learner_reads_the_same_replay_and_test_rules():
+    """The rules are protocol keys, not per-method ones: no method can be configured apart from the others."""
+    for m in methods():
+        node = compose([f"method={m}"]).method
+        assert "online_learning" not in node and "relabel_replay" not in node
+
+
+class ConstantFloor(Floor):
+    """A floor for the registry test: full throttle ahead at every step."""
+
+    name = "constant_floor"
+
+    def test_block(self, preference, episodes, block):
+        self.recorder.pop()
+        play(self.recorder, lambda obs: np.ones(4, dtype=np.float32), list(range(episodes)))
+        return self.recorder.pop()
+
+
+def test_a_new_method_is_one_class_and_one_config_file(tmp_path, monkeypatch):
+    conf = tmp_path / "conf"
+    shutil.copytree(config_dir(), conf)
+    (conf / "method" / "constant_floor.yaml").write_text(
+        "defaults:\n  - method_schema\n  - _self_\n\nname: constant_floor\nlabel: full ahead\nrole: floor\n"
+        "target: test_fair_comparison:ConstantFloor\n"
+    )
+    monkeypatch.setenv("GIM_CONFIG_DIR", str(conf))
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path}/mlflow.db")
+    assert "constant_floor" in methods("floor") and "constant_floor" not in methods("paper")
+    s = run_protocol(compose(["method=constant_floor", f"runs_dir={tmp_path}"]), progress=False)
+    assert s["method"] == "constant_floor" and s["train_episodes_used"] == 0
+    assert len(s["median_scalarised"]) == 10
+    from gim.reproduce import finished_runs
+
+    assert finished_runs(tmp_path / "morl", methods(), 1, "summary.json") == 1
+    from gim.evaluation.report import LABEL
+
+    assert LABEL["constant_floor"] == "full ahead"
+    manifest = json.loads(
+        (
+            tmp_path / "morl" / "ts" / "stationary" / "constant_floor" / "seed0" / "coverage_set" / "manifest.json"
+        ).read_text()
+    )
+    assert manifest["members"] == []
