@@ -132,11 +132,11 @@ def bench_morl(overrides: list[str], blocks: int = 2) -> dict:
         env = make_env(cfg)
         library = resolve_library(cfg) if name == "gim_morl" else None
         method = method_class(name)(cfg, env, 0, library)
-        method.train_block(0)  # warm-up
+        method.train_block(0, 2)  # warm-up
         start = time.perf_counter()
         n = 0
         for b in range(1, 1 + blocks):
-            _, records = method.train_block(b)
+            _, records = method.train_block(b, 2)
             n += sum(r.length for r in records)
         out[f"{name}_steps_per_s"] = round(n / (time.perf_counter() - start), 1)
         method.close()

@@ -67,7 +67,9 @@ def test_wilcoxon_table_on_a_known_case():
     mixed = {0: 9.0, 1: 12.0, 2: 11.0, 3: 14.0, 4: 13.0, 5: 16.0}  # differences +1, -1, +1, -1, +1, -1
     rows = {r["method"]: r for r in comparison_table(ours, {"tlo": all_better, "ols": mixed})}
     assert rows["tlo"]["p"] == pytest.approx(0.03125)
-    assert rows["tlo"]["n_pairs"] == 6 and rows["tlo"]["can_reach_005"]
+    # each test alone could reach 2 / 2**6, but Holm over the two doubles the first: 0.0625, never < 0.05
+    assert rows["tlo"]["n_pairs"] == 6 and rows["tlo"]["attainable_p"] == pytest.approx(0.0625)
+    assert not rows["tlo"]["can_reach_005"]
     assert rows["ols"]["p"] == pytest.approx(1.0)
     assert rows["tlo"]["p_holm"] == pytest.approx(0.0625) and rows["ols"]["p_holm"] == pytest.approx(1.0)
     assert rows["tlo"]["improvement_pct"] == pytest.approx(100 * (12.5 - 2.5) / 2.5)
@@ -77,4 +79,7 @@ def test_wilcoxon_table_on_a_known_case():
 def test_five_pairs_can_never_be_significant():
     assert min_wilcoxon_p(5) == 0.0625 and min_wilcoxon_p(6) == 0.03125
     r = paired_wilcoxon({s: 1.0 + s for s in range(5)}, {s: 0.0 for s in range(5)})
-    assert r["p"] == pytest.approx(0.0625) and not r["can_reach_005"]
+    assert r["p"] == pytest.approx(0.0625) and r["min_p"] == pytest.approx(0.0625)
+    # six pairs, but one difference is 0: it is dropped, and five non-zero pairs cannot reach 0.05 either
+    r = paired_wilcoxon({s: 1.0 + s for s in range(6)}, {0: 1.0, 1: 0.0, 2: 0.0, 3: 0.0, 4: 0.0, 5: 0.0})
+    assert r["n_pairs"] == 6 and r["n_nonzero"] == 5 and r["min_p"] == pytest.approx(0.0625)

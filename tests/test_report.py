@@ -5,6 +5,7 @@ import os
 import subprocess
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from gim.config import PAPER_TEST_PREFERENCES
@@ -15,8 +16,11 @@ from conftest import GIM_CLI
 PREFS = PAPER_TEST_PREFERENCES  # synthetic records carry the paper's ten test preferences
 
 
-def _write_records(root, methods=("gim_morl", "im_morl"), seeds=range(6)):
+def _write_records(root, methods=("gim_morl", "im_morl"), seeds=range(6), base=None, curves=False):
+    """Synthetic records; ``base``: each method's level (default GIM-MORL 10, the rest 5); ``curves``: also the
+    tables learning curves are drawn from (``cycles.csv``, ``episodes.csv``)."""
     rng = np.random.default_rng(0)
+    base = base or {}
     for sampler, bonus in (("gime", 0.2), ("random", 0.0)):
         for s in seeds:
             d = root / "skills" / sampler / f"seed{s}"
@@ -24,15 +28,24 @@ def _write_records(root, methods=("gim_morl", "im_morl"), seeds=range(6)):
             success = {k: float(np.clip(0.5 + bonus + rng.normal(0, 0.05), 0, 1)) for k in SKILL_NAMES}
             expl = {k: 0.1 for k in SKILL_NAMES}
             (d / "metrics.json").write_text(json.dumps({"success": success, "exploration": expl}))
+            if curves:
+                rows = [
+                    {"cycle": c, "skill": c % 10, **{f"success/{k}": min(1, 0.1 * c) for k in SKILL_NAMES}}
+                    for c in range(4)
+                ]
+                pd.DataFrame(rows).to_csv(d / "cycles.csv", index=False)
     for group in ("stationary", "nonstationary"):
         for scen in ("sar", "ts", "rg"):
             for m in methods:
                 for s in seeds:
                     d = root / "morl" / scen / group / m / f"seed{s}"
                     d.mkdir(parents=True)
-                    base = 10.0 if m == "gim_morl" else 5.0
-                    med = (base + rng.normal(0, 0.5, 10)).tolist()
-                    pts = (np.array([[base, -10.0]] * 10) + rng.normal(0, 0.5, (10, 2))).tolist()
+                    level = base.get(m, 10.0 if m == "gim_morl" else 5.0)
+                    med = (level + rng.normal(0, 0.5, 10)).tolist()
+                    pts = (np.array([[level, -10.0]] * 10) + rng.normal(0, 0.5, (10, 2))).tolist()
+                    if curves:
+                        train = pd.DataFrame({"phase": "train", "block": 0, "scalarised": np.linspace(0, level, 12)})
+                        train.to_csv(d / "episodes.csv", index=False)
                     (d / "summary.json").write_text(
                         json.dumps(
                             {
@@ -72,32 +85,45 @@ def _report(tmp_path, runs, *extra):
 
 def test_report_writes_both_files_with_every_figure_and_table(tmp_path):
     runs = tmp_path / "records"
-    _write_records(runs)
+    _write_records(runs, curves=True)
     out = _report(tmp_path, runs, "--compare", "ols,im-morl")
     assert out.returncode == 0, out.stderr
     html = (tmp_path / "out" / "report.html").read_text()
     md = (tmp_path / "out" / "report.md").read_text()
-    assert html.count("data:image/png;base64,") == 6  # 2 skill boxplots, 2 median-reward, 2 hypervolume
-    for name in (
+    names = [
         "skills_success",
         "skills_exploration",
+        "skills_curves",
         "median_stationary",
         "median_nonstationary",
         "hv_stationary",
         "hv_nonstationary",
-    ):
+        "train_stationary",
+        "train_nonstationary",
+    ]
+    assert html.count("data:image/png;base64,") == len(names)  # markdown-it's HTML with every figure inlined
+    assert "<table>" in html and "<h2>Paper vs this run</h2>" in html
+    for name in names:
         assert (tmp_path / "out" / "figures" / f"{name}.png").stat().st_size > 1000
         assert f"figures/{name}.png" in md
-    assert "## Paper vs this run" in md and "| the paper's claim | this run | verdict |" in md
+    assert "## Paper vs this run" in md and "| the paper's claim | this run | verdict | why |" in md
     assert "- budget: smoke" in md and "- seeds: 0, 1, 2, 3, 4, 5 (6 runs)" in md
     # the missing method is named for every scenario and group
     assert md.count("OLS on ") == 6 and "OLS on SAR (stationary): missing seeds [0, 1, 2, 3, 4, 5]" in md
-    # GIM-MORL is 10 against IM-MORL's 5 on every seed: the paired test reaches 2/2**6 before Holm
-    # (a method without runs takes no part in the Holm correction)
+    # GIM-MORL is 10 against IM-MORL's 5 on every seed: 2/2**6 = 0.031; a method without runs takes no part in
+    # the Holm family, and the attainable p beside it is the same
     sar = next(line for line in md.splitlines() if line.startswith("| SAR | IM-MORL |"))
-    assert sar.split(" | ")[4] == "0.031" and sar.split(" | ")[6] == "0.031"
-    assert "reproduced | GIME outperforms random sampling on every skill" not in md
-    assert "| GIME outperforms random sampling on every skill | GIME higher on 10 of 10 skills | reproduced |" in md
+    assert sar.split(" | ")[4] == "0.031 (0.031)"
+    # no floors: no method can be said to have learned, so every phase-2 claim is untestable
+    assert "No floor runs" in md
+    verdicts = [
+        line.split(" | ")[2] for line in md.split("## Paper vs this run")[1].splitlines() if line.startswith("| ")
+    ]
+    assert "untestable" in verdicts and "reproduced" in verdicts  # phase 1 is testable, phase 2 is not
+    assert (
+        "| GIME outperforms random sampling on every skill | GIME higher on 10 of 10 skills (0 tied at 1.00) | "
+        "reproduced |" in md
+    )
     assert "wrote" in out.stdout and "missing: OLS on SAR (stationary)" in out.stdout
 
 
@@ -128,20 +154,57 @@ def test_report_rejects_an_unknown_compared_method(tmp_path, name):
     assert out.returncode == 2
     assert (
         out.stderr.strip()
-        == f"gim: error: unknown method '{name}' in --compare; valid: ols, tlo, im-morl, random-skills"
+        == f"gim: error: unknown method '{name}' in --compare; valid: im-morl, ols, tlo, random-actions, random-skills"
     )
 
 
-def test_random_skills_is_compared_but_kept_out_of_the_papers_claims(tmp_path):
+def test_floors_decide_whether_a_method_learned_and_stay_out_of_the_papers_families(tmp_path):
     runs = tmp_path / "records"
-    _write_records(runs, methods=("gim_morl", "im_morl", "random_skills"))
-    out = _report(tmp_path, runs, "--compare", "im-morl,random-skills")
+    levels = {"gim_morl": 10.0, "im_morl": 5.0, "ols": 2.0, "tlo": 8.0, "random_skills": 2.0, "random_actions": 1.0}
+    _write_records(runs, methods=tuple(levels), seeds=range(10), base=levels)
+    out = _report(tmp_path, runs, "--compare", "ols,tlo,im-morl")
     assert out.returncode == 0, out.stderr
     md = (tmp_path / "out" / "report.md").read_text()
-    assert md.count("| TS | random skills | ") == 2  # its own rows in both groups' tables
-    check = "(project check, not the paper's) stationary TS: GIM-MORL above random skill picking"
-    row = next(line for line in md.splitlines() if check in line)
-    assert "higher on 6 of 6 seeds" in row and "equal on" not in row and row.endswith("| reproduced |")
-    assert "(project check, not the paper's) non-stationary TS: GIM-MORL above random skill picking" in md
-    # the paper's "GIM-MORL significantly best" claims count the paper's methods only
-    assert "GIM-MORL higher on SAR, TS, RG" in md
+    floors = md.split("## Floors: did each method learn?")[1].split("##")[0]
+    ols = next(line for line in floors.splitlines() if line.startswith("| stationary | TS | OLS |"))
+    assert "| **no** |" in ols  # level with random skills: it learned nothing
+    tlo = next(line for line in floors.splitlines() if line.startswith("| stationary | TS | TLO |"))
+    assert "| yes |" in tlo and "ahead on 10 of 10" in tlo
+    # the paper's Holm family is GIM-MORL's three comparators, whatever floors there are: Holm p = 3 x 2/2**10
+    ts = next(line for line in md.splitlines() if line.startswith("| TS | TLO |"))
+    assert ts.split(" | ")[4] == "0.006 (0.006)"
+    row = next(line for line in md.splitlines() if "non-stationary TS: GIM-MORL significantly best on median" in line)
+    assert "| untestable | OLS did not beat the floors |" in row
+    check = next(line for line in md.splitlines() if "(project check, not the paper's) stationary TS: GIM-MORL" in line)
+    assert check.endswith("| reproduced | Holm p 0.004 against the floors |")
+
+
+def test_the_report_run_holds_the_statistics_in_mlflow(tmp_path):
+    import mlflow
+
+    runs = tmp_path / "records"
+    levels = {"gim_morl": 10.0, "im_morl": 5.0, "ols": 6.0, "tlo": 8.0, "random_skills": 2.0, "random_actions": 1.0}
+    _write_records(runs, methods=tuple(levels), seeds=range(10), base=levels)
+    out = _report(tmp_path, runs)
+    assert out.returncode == 0, out.stderr
+    md = (tmp_path / "out" / "report.md").read_text()
+    mlflow.set_tracking_uri(f"sqlite:///{tmp_path}/mlflow.db")
+    (run,) = mlflow.search_runs(experiment_names=["gim-morl"], output_format="list")
+    m, tags = run.data.metrics, run.data.tags
+    ts = next(line for line in md.splitlines() if line.startswith("| TS | TLO |") and "± " in line)
+    smr = ts.split(" | ")[2]  # "mean ± sd"
+    assert f"{m['nonstationary/ts/tlo/smr/mean']:.2f} ± {m['nonstationary/ts/tlo/smr/std']:.2f}" == smr or (
+        f"{m['stationary/ts/tlo/smr/mean']:.2f} ± {m['stationary/ts/tlo/smr/std']:.2f}" == smr
+    )
+    holm_p = float(ts.split(" | ")[4].split(" ")[0])
+    assert round(m["stationary/ts/gim_morl_vs_tlo/smr/p_holm"], 3) == holm_p
+    assert m["stationary/ts/gim_morl_vs_tlo/smr/attainable_p"] == pytest.approx(3 * 2 / 2**10)
+    assert "stationary/ts/gim_morl_vs_tlo/smr/a12" in m and "stationary/ts/gim_morl_vs_tlo/smr/hl" in m
+    claims = [line for line in md.split("## Paper vs this run")[1].splitlines() if line.startswith("| ")][2:]
+    verdicts = sorted(v for k, v in tags.items() if k.startswith("verdict/"))
+    assert len(verdicts) == len(claims)
+    first = claims[0].split(" | ")
+    assert tags["verdict/00"] == f"{first[2]}: {first[0][2:]}"
+    client = mlflow.tracking.MlflowClient()
+    table = json.loads(open(client.download_artifacts(run.info.run_id, "tables/comparisons.json")).read())
+    assert len(table["data"]) == 3 * 2 * 2 * 3  # 3 scenarios x 2 groups x 2 metrics x 3 comparators
