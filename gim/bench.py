@@ -142,3 +142,73 @@ def bench_morl(overrides: list[str], blocks: int = 2) -> dict:
         method.close()
     out["gim_over_im"] = round(out["gim_morl_steps_per_s"] / out["im_morl_steps_per_s"], 2)
     return out
+
+
+def _update_ms(model, n: int) -> float:
+    """Milliseconds per gradient step of ``model.train`` on its filled replay buffer (after a warm-up)."""
+    model.train(10, model.batch_size)
+    start = time.perf_counter()
+    model.train(n, model.batch_size)
+    return (time.perf_counter() - start) / n * 1e3
+
+
+def _filled(model, transitions: int, n_objectives: int = 0, seed: int = 0):
+    """Fill a model's replay buffer with random transitions of its spaces (rewards: a vector when asked)."""
+    rng = np.random.default_rng(seed)
+    obs_dim, act_dim = model.observation_space.shape[0], model.action_space.shape[0]
+    for _ in range(transitions):
+        o = rng.random((1, obs_dim), dtype=np.float32)
+        info = [{"vector_reward": rng.normal(size=n_objectives)}] if n_objectives else [{}]
+        model.replay_buffer.add(
+            o, o, rng.uniform(-1, 1, (1, act_dim)), np.array([rng.normal()]), np.array([False]), info
+        )
+    return model
+
+
+def bench_update(overrides: list[str], updates: int = 200) -> dict:
+    """One DDPG gradient step ([400, 300], batch 64, the 144-d observation): today's SB3 default against the
+    project's learners (lean update, fused Adam, subnormals flushed), and TLO's vector-critic update against a
+    scalar one, all in this process."""
+    import gymnasium as gym
+    import torch
+    from stable_baselines3 import DDPG
+
+    from gim.ddpg import PolicyDDPG, make_ddpg, quiet_logger
+    from gim.morl.methods.tlo import TLODDPG
+
+    class Spaces(gym.Env):
+        observation_space = gym.spaces.Box(0.0, 1.0, (144,), np.float32)
+        action_space = gym.spaces.Box(-1.0, 1.0, (4,), np.float32)
+
+        def reset(self, seed=None, options=None):
+            return self.observation_space.sample(), {}
+
+        def step(self, action):
+            return self.observation_space.sample(), 0.0, False, False, {}
+
+    cfg = compose(overrides)
+    d = cfg.skill_learning.ddpg
+    torch.set_num_threads(1)
+    plain_cfg = dict(d)
+    plain_cfg["fused_adam"] = False
+    from types import SimpleNamespace
+
+    plain = _filled(make_ddpg(DDPG, Spaces(), SimpleNamespace(**plain_cfg), 0), 2000)
+    ours = _filled(make_ddpg(PolicyDDPG, Spaces(), d, 0), 2000)
+    tlo = _filled(make_ddpg(TLODDPG, Spaces(), d, 0, n_objectives=2), 2000, n_objectives=2)
+    for m in (plain, ours, tlo):
+        m.set_logger(quiet_logger())
+    torch.set_flush_denormal(False)
+    rows = {"sb3_default_ms": [], "ours_ms": [], "tlo_ms": []}
+    for _ in range(3):  # interleaved repeats: the machine's load changes under all three alike
+        torch.set_flush_denormal(False)
+        rows["sb3_default_ms"].append(_update_ms(plain, updates))
+        torch.set_flush_denormal(True)
+        rows["ours_ms"].append(_update_ms(ours, updates))
+        rows["tlo_ms"].append(_update_ms(tlo, updates))
+    med = {k: float(np.median(v)) for k, v in rows.items()}
+    return {
+        **{k: round(v, 3) for k, v in med.items()},
+        "ours_speedup_over_sb3_default": round(med["sb3_default_ms"] / med["ours_ms"], 3),
+        "tlo_over_scalar": round(med["tlo_ms"] / med["ours_ms"], 3),
+    }

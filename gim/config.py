@@ -135,6 +135,20 @@ class EnvConfig:
     nonstationary: NonStationaryConfig = field(default_factory=NonStationaryConfig)
 
 
+class Device(str, Enum):
+    auto = "auto"  # CUDA when torch sees a GPU, else the CPU
+    cpu = "cpu"
+    cuda = "cuda"
+
+
+@dataclass
+class ComputeConfig:
+    """Where and how learning runs; every learner, the skill library's actors and the replay buffers follow it."""
+
+    device: Device = Device.auto
+    flush_denormal: bool = True  # subnormal floats flushed to 0 (about 11 % of a trained model's state was subnormal)
+
+
 @dataclass
 class BudgetConfig:
     name: str = "smoke"
@@ -161,6 +175,7 @@ class DDPGConfig:
     ou_sigma: float = 0.2  # Ornstein-Uhlenbeck exploration noise
     ou_theta: float = 0.15
     ou_dt: float = 1e-2  # the OU process's time step: SB3's default here; phase 2 uses the paper's 1 per step
+    fused_adam: bool = True  # torch's fused Adam (the same algorithm in one kernel; rounding may differ)
 
 
 @dataclass
@@ -294,6 +309,7 @@ class GimConfig:
     budget: BudgetConfig = field(default_factory=BudgetConfig)
     env: EnvConfig = field(default_factory=EnvConfig)
     skill_learning: SkillsConfig = field(default_factory=SkillsConfig)
+    compute: ComputeConfig = field(default_factory=ComputeConfig)
     skills: str | None = None  # path of a skill library (phase 2); default: the newest one
     seed: int = 0
     stationary: bool = True

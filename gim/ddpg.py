@@ -21,8 +21,80 @@ class ActsFromTheStart:
         return super()._sample_action(0, action_noise, n_envs)
 
 
-class PolicyDDPG(ActsFromTheStart, DDPG):
-    """SB3's DDPG acting with its policy from the first step (IM-MORL, OLS)."""
+class LeanUpdate:
+    """Mixin: SB3's TD3/DDPG ``train()`` with the same arithmetic and less work around it.
+
+    For DDPG (no target smoothing: TD3's noise clipped to [0, 0]; an actor
+    update every step) it skips what has no effect there: the target-policy
+    noise (a tensor of normals clamped to 0), the per-step ``loss.item()`` synchronisations (the
+    losses were only logged) and the Python loop of the target networks'
+    soft update (``_foreach_mul_`` and ``_foreach_add_``: the same two
+    operations, so the same numbers), and the critic's weight gradients in
+    the actor's backward pass (SB3 computes them and the next critic step's
+    ``zero_grad()`` discards them).  Any other TD3 setting runs SB3's own
+    ``train()``.  ``tests/test_speed.py`` checks that the parameters after a
+    seeded run are bit-identical to SB3's.
+    """
+
+    def _lean(self) -> bool:
+        return (
+            self.policy_delay == 1
+            and self.target_noise_clip == 0  # DDPG: TD3's target noise clipped to [0, 0]
+            and not self.critic_batch_norm_stats
+            and not self.actor_batch_norm_stats
+        )
+
+    def train(self, gradient_steps: int, batch_size: int = 100) -> None:
+        if not self._lean():
+            return super().train(gradient_steps, batch_size)
+        import torch as th
+        import torch.nn.functional as F
+
+        self.policy.set_training_mode(True)
+        self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
+        pairs = [
+            (list(self.critic.parameters()), list(self.critic_target.parameters())),
+            (list(self.actor.parameters()), list(self.actor_target.parameters())),
+        ]
+        tau = self.tau
+        critic_params = pairs[0][0]
+        for _ in range(gradient_steps):
+            self._n_updates += 1
+            d = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
+            discounts = d.discounts if d.discounts is not None else self.gamma
+            with th.no_grad():
+                next_actions = self.actor_target(d.next_observations).clamp(-1, 1)
+                next_q = th.cat(self.critic_target(d.next_observations, next_actions), dim=1)
+                next_q, _ = th.min(next_q, dim=1, keepdim=True)
+                target = d.rewards + (1 - d.dones) * discounts * next_q
+            current = self.critic(d.observations, d.actions)
+            critic_loss = sum(F.mse_loss(q, target) for q in current)
+            self.critic.optimizer.zero_grad()
+            critic_loss.backward()
+            self.critic.optimizer.step()
+            # the actor's loss needs the critic's gradient with respect to the action only: its weights' gradients
+            # would be thrown away by the next critic step's zero_grad(), so they are not computed
+            for p in critic_params:
+                p.requires_grad_(False)
+            actor_loss = -self.critic.q1_forward(d.observations, self.actor(d.observations)).mean()
+            self.actor.optimizer.zero_grad()
+            actor_loss.backward()
+            for p in critic_params:
+                p.requires_grad_(True)
+            self.actor.optimizer.step()
+            with th.no_grad():
+                for params, targets in pairs:
+                    th._foreach_mul_(targets, 1 - tau)
+                    th._foreach_add_(targets, params, alpha=tau)
+        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+
+
+class SkillDDPG(LeanUpdate, DDPG):
+    """Phase 1's DDPG per skill: SB3's, with the lean update."""
+
+
+class PolicyDDPG(LeanUpdate, ActsFromTheStart, DDPG):
+    """SB3's DDPG acting with its policy from the first step (IM-MORL, OLS), with the lean update."""
 
 
 def prepare_replay(model, relabel: bool, learning_starts: int) -> None:
@@ -40,15 +112,20 @@ def prepare_replay(model, relabel: bool, learning_starts: int) -> None:
         model.replay_buffer.reset()
 
 
+def _optimiser(d, device: str) -> dict:
+    """Adam's keyword arguments: fused (one kernel per step, CPU and CUDA) unless ``fused_adam`` is off."""
+    return {"optimizer_kwargs": {"fused": True}} if bool(getattr(d, "fused_adam", False)) else {}
+
+
 def deterministic_actor(model):
     """``obs -> action`` with the model's actor and no noise (a policy served without learning)."""
     import torch
 
-    actor = model.actor
+    actor, device = model.actor, model.device
 
     def act(obs):
         with torch.no_grad():
-            return actor(torch.as_tensor(obs).unsqueeze(0)).numpy()[0]
+            return actor(torch.as_tensor(obs, device=device).unsqueeze(0)).cpu().numpy()[0]
 
     return act
 
@@ -60,7 +137,32 @@ def quiet_logger():
     return Logger(folder=None, output_formats=[])
 
 
-def make_ddpg(cls, env, d, seed: int, **extra):
+def resolve_device(compute) -> str:
+    """``compute.device`` as a torch device name: ``auto`` is CUDA when torch sees a GPU (UserError for a
+    ``cuda`` that is not there)."""
+    import torch
+
+    from gim.errors import UserError
+
+    want = getattr(compute.device, "value", compute.device) if compute is not None else "cpu"
+    if want == "auto":
+        return "cuda" if torch.cuda.is_available() else "cpu"
+    if want == "cuda" and not torch.cuda.is_available():
+        raise UserError("compute.device=cuda but torch sees no GPU (a CPU build of torch?); use compute.device=cpu")
+    return str(want)
+
+
+def configure_torch(compute=None) -> str:
+    """One torch thread per worker process, subnormals flushed (``compute.flush_denormal``); returns the device."""
+    import torch
+
+    torch.set_num_threads(1)
+    if compute is None or bool(compute.flush_denormal):
+        torch.set_flush_denormal(True)
+    return resolve_device(compute)
+
+
+def make_ddpg(cls, env, d, seed: int, device: str = "cpu", **extra):
     """``cls("MlpPolicy", env, ...)`` with the config's hyper-parameters and Ornstein-Uhlenbeck noise."""
     from stable_baselines3.common.noise import OrnsteinUhlenbeckActionNoise
 
@@ -83,9 +185,9 @@ def make_ddpg(cls, env, d, seed: int, **extra):
         train_freq=int(d.train_freq),
         gradient_steps=int(d.gradient_steps),
         action_noise=noise,
-        policy_kwargs={"net_arch": list(d.net_arch)},
+        policy_kwargs={"net_arch": list(d.net_arch), **extra.pop("policy_kwargs", {}), **_optimiser(d, device)},
         seed=seed,
-        device="cpu",
+        device=device,
         **extra,
     )
     model.set_logger(quiet_logger())

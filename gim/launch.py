@@ -72,9 +72,9 @@ def run_sweep(task: Callable[[DictConfig], Any], overrides: list[str], sweep_nam
 
     @hydra.main(config_path=str(config_dir()), config_name="config", version_base="1.3")
     def _job(cfg: DictConfig) -> Any:
-        import torch
+        from gim.ddpg import configure_torch
 
-        torch.set_num_threads(1)
+        configure_torch(cfg.compute)
         OmegaConf.resolve(cfg)  # as compose() does: interpolations such as ${budget.*} become values
         return task(cfg)
 

@@ -86,7 +86,9 @@ def resolve_library(cfg: DictConfig):
                 f"no skill library under {cfg.runs_dir}/skills; make one with 'gim skills train' or pass skills=PATH"
             )
         print(f"using the newest skill library: {path}", file=sys.stderr)
-    return SkillLibrary.load(path)
+    from gim.ddpg import resolve_device
+
+    return SkillLibrary.load(path).to(resolve_device(cfg.compute))
 
 
 def train_block_sizes(cfg: DictConfig) -> list[int]:
@@ -147,12 +149,12 @@ def validate(cfg: DictConfig):
 def run_protocol(cfg: DictConfig, progress: bool = True) -> dict:
     """``gim morl run``: one method on one scenario and group for one seed (resumable)."""
     import mlflow
-    import torch
     from tqdm.auto import tqdm
 
+    from gim.ddpg import configure_torch
     from gim.tracking import mlflow_run
 
-    torch.set_num_threads(1)
+    configure_torch(cfg.compute)
     cls, env, library = validate(cfg)
     out = run_dir_for(cfg)
     h = _hash_of_run(cfg)

@@ -50,13 +50,22 @@ class SkillLibrary:
     act_dim: int
     net_arch: list[int]
     manifest: dict[str, Any]
+    device: str = "cpu"
+
+    def to(self, device: str) -> SkillLibrary:
+        """The actors on ``device`` (``compute.device``: every learner and the library on one device)."""
+        for net in self.actors.values():
+            net.to(device)
+        self.device = str(device)
+        return self
 
     def act(self, skill: int | str, obs: np.ndarray) -> np.ndarray:
         """The skill's deterministic action for one observation."""
         name = self.names[skill] if isinstance(skill, int) else skill
         with torch.no_grad():
-            out = self.actors[name](torch.as_tensor(obs, dtype=torch.float32).reshape(1, -1))
-        return out.numpy()[0]
+            x = torch.as_tensor(obs, dtype=torch.float32, device=self.device).reshape(1, -1)
+            out = self.actors[name](x)
+        return out.cpu().numpy()[0]
 
     def check_spaces(self, observation_space, action_space) -> None:
         """Refuse an env whose spaces differ from the library's (UserError)."""

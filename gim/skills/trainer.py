@@ -26,7 +26,7 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 
 from gim import runs
-from gim.ddpg import make_ddpg, quiet_logger
+from gim.ddpg import SkillDDPG, configure_torch, make_ddpg, quiet_logger
 from gim.errors import UserError
 from gim.evaluation.metrics import exploration_ratio, success_ratio_last_cycles
 from gim.runs import stream_seed
@@ -57,10 +57,8 @@ class SkillTrainer:
     """One phase-1 run: ten DDPGs, one sampler, the learning cycle and its checkpoints."""
 
     def __init__(self, cfg: DictConfig) -> None:
-        from stable_baselines3 import DDPG
-
         validate(cfg)
-        torch.set_num_threads(1)
+        self.device = configure_torch(cfg.compute)
         self.cfg = cfg
         self.seed = int(cfg.seed)
         self.run_dir = run_dir_for(cfg)
@@ -71,8 +69,10 @@ class SkillTrainer:
         self.envs = [SkillEnv(s, env_cfg, tau) for s in SKILLS]
         self.eval_env = SkillEnv(SKILLS[0], env_cfg, tau)
         self.episode_steps = int(cfg.env.sim.episode_steps)
-        self._ddpg = DDPG
-        self.models = [make_ddpg(DDPG, env, d, stream_seed(self.seed, k, 11)) for k, env in enumerate(self.envs)]
+        self._ddpg = SkillDDPG
+        self.models = [
+            make_ddpg(SkillDDPG, env, d, stream_seed(self.seed, k, 11), self.device) for k, env in enumerate(self.envs)
+        ]
         sp = OmegaConf.to_container(cfg.sampler)
         name = sp.pop("name")
         self.sampler = make_sampler(name, len(SKILLS), stream_seed(self.seed, 12), **sp)
@@ -90,7 +90,7 @@ class SkillTrainer:
         runs.check_same_config(state, config_hash(self.cfg), self.run_dir)
         for k_str, stem in state["files"].items():
             k = int(k_str)
-            model = self._ddpg.load(str(self.ckpt / f"{stem}.zip"), env=self.envs[k], device="cpu")
+            model = self._ddpg.load(str(self.ckpt / f"{stem}.zip"), env=self.envs[k], device=self.device)
             model.load_replay_buffer(str(self.ckpt / f"{stem}.buffer.pkl"))
             model.set_logger(quiet_logger())  # load() forgets it
             self.models[k] = model
@@ -153,7 +153,7 @@ class SkillTrainer:
                 done = False
                 while not done:
                     with torch.no_grad():
-                        act = actor(torch.as_tensor(obs).unsqueeze(0)).numpy()[0]
+                        act = actor(torch.as_tensor(obs, device=self.device).unsqueeze(0)).cpu().numpy()[0]
                     obs, r, term, trunc, _ = env.step(act)
                     rewards.append(r)
                     done = term or trunc

@@ -21,7 +21,7 @@ import numpy as np
 import torch
 from safetensors.torch import load_file, save_file
 
-from gim.ddpg import PolicyDDPG, deterministic_actor, make_ddpg, prepare_replay
+from gim.ddpg import PolicyDDPG, deterministic_actor, make_ddpg, prepare_replay, resolve_device
 from gim.envs.wrappers import LinearScalarisation
 from gim.morl.explorer import PreferenceExplorer
 from gim.morl.methods.base import EpisodeRecord, Method, play
@@ -71,7 +71,8 @@ class IMMORL(Method):
                 replay_buffer_class=RelabellingReplayBuffer,
                 replay_buffer_kwargs={"n_objectives": self.n_objectives, "info_key": self.reward_key},
             )
-        return make_ddpg(cls, self.env, self.cfg.method.ddpg, stream_seed(self.seed, 22), **extra)
+        device = resolve_device(self.cfg.compute)
+        return make_ddpg(cls, self.env, self.cfg.method.ddpg, stream_seed(self.seed, 22), device, **extra)
 
     def set_preference(self, preference: np.ndarray) -> None:
         self.env.preference = np.asarray(preference, dtype=np.float64)

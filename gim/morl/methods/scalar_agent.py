@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gim.ddpg import PolicyDDPG, deterministic_actor, make_ddpg, prepare_replay
+from gim.ddpg import PolicyDDPG, deterministic_actor, make_ddpg, prepare_replay, resolve_device
 from gim.envs.wrappers import LinearScalarisation
 from gim.morl.methods.base import EpisodeRecord, EpisodeRecorder, play
 from gim.morl.replay import RelabellingReplayBuffer
@@ -34,7 +34,8 @@ class ScalarAgent:
                 replay_buffer_class=RelabellingReplayBuffer,
                 replay_buffer_kwargs={"n_objectives": n, "info_key": "vector_reward"},
             )
-        self.model = make_ddpg(cls, self.env, cfg.method.ddpg, stream_seed(self.seed, 31), **extra)
+        device = resolve_device(cfg.compute)
+        self.model = make_ddpg(cls, self.env, cfg.method.ddpg, stream_seed(self.seed, 31), device, **extra)
         self.learning_starts = int(self.model.learning_starts)
 
     def start(self, weight: np.ndarray, params: dict | None, seed_parts: tuple[int, ...]) -> None:

@@ -22,7 +22,11 @@ import numpy as np
 import torch as th
 import torch.nn.functional as F
 from stable_baselines3 import DDPG
-from stable_baselines3.common.utils import polyak_update
+from stable_baselines3.common.policies import ContinuousCritic
+from stable_baselines3.common.preprocessing import get_action_dim
+from stable_baselines3.common.torch_layers import create_mlp
+from stable_baselines3.td3.policies import TD3Policy
+from torch import nn
 
 from gim.ddpg import ActsFromTheStart
 from gim.morl.methods.base import Method
@@ -71,23 +75,70 @@ def tlo_value_iteration(model, states, n_actions: int, thresholds, order, iterat
     return {s: tlo_greedy([q[(s, a)] for a in range(n_actions)], thresholds, order) for s in states}
 
 
+class VectorCritic(ContinuousCritic):
+    """A critic with one network and an ``n_objectives``-wide head: ``Q(s, a)`` for every objective at once.
+
+    SB3's ``n_critics`` would build one whole network per objective (TLO's
+    update then cost 1.8x a scalar DDPG's); here the objectives share the
+    hidden layers.  ``forward`` returns one ``(batch, 1)`` tensor per
+    objective, as SB3's critics do.
+    """
+
+    def __init__(self, *args, n_objectives: int = 2, **kwargs) -> None:
+        kwargs["n_critics"] = 1
+        super().__init__(*args, **kwargs)
+        self.n_objectives = int(n_objectives)
+        action_dim = get_action_dim(self.action_space)
+        features_dim, net_arch = kwargs["features_dim"], kwargs["net_arch"]
+        activation = kwargs.get("activation_fn", nn.ReLU)
+        net = nn.Sequential(*create_mlp(features_dim + action_dim, self.n_objectives, net_arch, activation))
+        self.qf0 = net
+        self.q_networks = [net]
+
+    def forward(self, obs: th.Tensor, actions: th.Tensor) -> tuple[th.Tensor, ...]:
+        with th.set_grad_enabled(not self.share_features_extractor):
+            features = self.extract_features(obs, self.features_extractor)
+        return tuple(th.split(self.qf0(th.cat([features, actions], dim=1)), 1, dim=1))
+
+
+class TLOPolicy(TD3Policy):
+    """SB3's TD3 policy with the :class:`VectorCritic`."""
+
+    def __init__(self, *args, n_objectives: int = 2, **kwargs) -> None:
+        self.n_objectives = int(n_objectives)
+        super().__init__(*args, **kwargs)
+
+    def make_critic(self, features_extractor=None) -> VectorCritic:
+        kwargs = self._update_features_extractor(self.critic_kwargs, features_extractor)
+        return VectorCritic(**kwargs, n_objectives=self.n_objectives).to(self.device)
+
+
 class TLODDPG(ActsFromTheStart, DDPG):
-    """DDPG with a vector critic (one SB3 critic head per objective) and the TLO actor objective."""
+    """DDPG with a vector critic (one network, one output per objective) and the TLO actor objective."""
+
+    policy_aliases = {"MlpPolicy": TLOPolicy}
 
     def __init__(
         self, policy, env, n_objectives: int = 2, primary: int = 0, threshold: float = 0.0, c: float = 0.01, **kwargs
     ) -> None:
         self.n_objectives, self.primary, self.threshold, self.c = int(n_objectives), int(primary), float(threshold), c
         kwargs.setdefault("policy_kwargs", {})
-        kwargs["policy_kwargs"] = dict(kwargs["policy_kwargs"], n_critics=self.n_objectives)
+        kwargs["policy_kwargs"] = dict(kwargs["policy_kwargs"], n_objectives=self.n_objectives)
         kwargs["replay_buffer_class"] = VectorRewardReplayBuffer
         kwargs["replay_buffer_kwargs"] = {"n_objectives": self.n_objectives}
         super().__init__(policy, env, **kwargs)
 
     def train(self, gradient_steps: int, batch_size: int = 100) -> None:
+        """TLO's update, lean as :class:`gim.ddpg.LeanUpdate` is: no critic weight gradients in the actor's
+        backward pass, one ``_foreach`` soft update per network."""
         self.policy.set_training_mode(True)
         self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
         secondary = [i for i in range(self.n_objectives) if i != self.primary]
+        pairs = [
+            (list(self.critic.parameters()), list(self.critic_target.parameters())),
+            (list(self.actor.parameters()), list(self.actor_target.parameters())),
+        ]
+        critic_params = pairs[0][0]
         for _ in range(gradient_steps):
             self._n_updates += 1
             d = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
@@ -99,14 +150,20 @@ class TLODDPG(ActsFromTheStart, DDPG):
             self.critic.optimizer.zero_grad()
             critic_loss.backward()
             self.critic.optimizer.step()
+            for p in critic_params:
+                p.requires_grad_(False)
             q = th.cat(self.critic(d.observations, self.actor(d.observations)), dim=1)
             objective = th.clamp(q[:, self.primary], max=self.threshold) + self.c * q[:, secondary].sum(dim=1)
             actor_loss = -objective.mean()
             self.actor.optimizer.zero_grad()
             actor_loss.backward()
+            for p in critic_params:
+                p.requires_grad_(True)
             self.actor.optimizer.step()
-            polyak_update(self.critic.parameters(), self.critic_target.parameters(), self.tau)
-            polyak_update(self.actor.parameters(), self.actor_target.parameters(), self.tau)
+            with th.no_grad():
+                for params, targets in pairs:
+                    th._foreach_mul_(targets, 1 - self.tau)
+                    th._foreach_add_(targets, params, alpha=self.tau)
 
 
 class TLO(Method):

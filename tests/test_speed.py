@@ -1,0 +1,89 @@
+"""The faster update gives SB3's numbers: bit for bit where the change is exact, within a stated tolerance where not.
+
+Speed itself is measured by ``gim bench update`` (ratios in one process), never asserted here.
+"""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+from stable_baselines3 import DDPG
+
+from gim.config import compose
+from gim.ddpg import LeanUpdate, configure_torch, make_ddpg, quiet_logger, resolve_device
+from gim.errors import UserError
+
+
+class LeanDDPG(LeanUpdate, DDPG):
+    def train(self, gradient_steps, batch_size=100):
+        assert self._lean()  # the lean path, not SB3's, is what runs
+        return super().train(gradient_steps, batch_size)
+
+
+def _learn(cls, fused=False, steps=400):
+    env = gym.make("Pendulum-v1")
+    kwargs = {"net_arch": [32, 32]}
+    if fused:
+        kwargs["optimizer_kwargs"] = {"fused": True}
+    model = cls("MlpPolicy", env, learning_starts=100, batch_size=32, seed=3, device="cpu", policy_kwargs=kwargs)
+    model.set_logger(quiet_logger())
+    model.learn(steps)
+    return {k: v.clone() for k, v in model.policy.state_dict().items()}
+
+
+def test_the_lean_update_gives_sb3s_parameters_bit_for_bit():
+    sb3, lean = _learn(DDPG), _learn(LeanDDPG)
+    assert sb3.keys() == lean.keys()
+    for k in sb3:
+        assert torch.equal(sb3[k], lean[k]), k
+
+
+def test_fused_adam_stays_within_rounding_of_the_default_adam():
+    """The fused kernel is the same algorithm in another order of float32 operations: after 300 updates of a run
+    whose actions feed back into the data, the parameters differ by rounding only.  float32's epsilon is 1.2e-7;
+    300 steps of lr 1e-3 moving weights of order 1 leave differences of order 1e-6 (seen: 3.9e-6), far below the
+    1e-3 that a single Adam step moves a weight."""
+    plain, fused = _learn(DDPG), _learn(DDPG, fused=True)
+    worst = max((plain[k] - fused[k]).abs().max().item() for k in plain)
+    assert 0 < worst < 1e-4
+
+
+def test_every_learner_gets_fused_adam_by_default_and_can_turn_it_off():
+    env = gym.make("Pendulum-v1")
+    cfg = compose(["method=im_morl"])
+    model = make_ddpg(DDPG, env, cfg.method.ddpg, 0)
+    assert model.actor.optimizer.defaults["fused"] is True and model.critic.optimizer.defaults["fused"] is True
+    off = make_ddpg(DDPG, env, compose(["method=im_morl", "method.ddpg.fused_adam=false"]).method.ddpg, 0)
+    assert not off.actor.optimizer.defaults.get("fused")
+
+
+def test_tlo_has_one_critic_network_with_a_head_per_objective():
+    from gim.morl.methods.tlo import TLODDPG, VectorCritic
+
+    env = gym.make("Pendulum-v1")
+    model = TLODDPG("MlpPolicy", env, n_objectives=3, policy_kwargs={"net_arch": [16]}, seed=0, device="cpu")
+    assert isinstance(model.critic, VectorCritic) and isinstance(model.critic_target, VectorCritic)
+    obs, act = torch.zeros(5, 3), torch.zeros(5, 1)
+    q = model.critic(obs, act)
+    assert len(q) == 3 and all(t.shape == (5, 1) for t in q)
+    linear = [m for m in model.critic.modules() if isinstance(m, torch.nn.Linear)]
+    assert len(linear) == 2 and linear[-1].out_features == 3  # one hidden layer, one 3-wide head
+
+
+def test_the_device_is_config_and_a_missing_gpu_is_one_clear_error():
+    assert resolve_device(compose([]).compute) == ("cuda" if torch.cuda.is_available() else "cpu")
+    assert resolve_device(compose(["compute.device=cpu"]).compute) == "cpu"
+    if not torch.cuda.is_available():
+        with pytest.raises(UserError, match="compute.device=cuda but torch sees no GPU"):
+            resolve_device(compose(["compute.device=cuda"]).compute)
+    assert configure_torch(compose(["compute.device=cpu"]).compute) == "cpu"
+    assert torch.get_num_threads() == 1
+
+
+def test_a_skill_library_follows_the_device(tmp_path):
+    from conftest import constant_library
+
+    lib = constant_library(tmp_path).to("cpu")
+    assert lib.device == "cpu"
+    out = lib.act(3, np.zeros(144, dtype=np.float32))
+    assert out.shape == (4,) and out[0] == pytest.approx(-0.9 + 0.2 * 3, abs=1e-6)
