@@ -90,6 +90,7 @@ def bench_skills(overrides: list[str], episodes: int = 4) -> dict:
     )
     ours = ours_steps / (time.perf_counter() - start)
     trainer.close()
+    torch.set_flush_denormal(False)  # plain SB3 as it comes: today's settings
     d = cfg.skill_learning.ddpg
     env = SkillEnv("move_forward")
     plain = DDPG(
@@ -110,6 +111,7 @@ def bench_skills(overrides: list[str], episodes: int = 4) -> dict:
     plain.learn(steps, reset_num_timesteps=False)
     base = steps / (time.perf_counter() - start)
     env.close()
+    torch.set_flush_denormal(True)
     return {
         "learning_cycle_steps_per_s": round(ours, 1),
         "plain_sb3_ddpg_steps_per_s": round(base, 1),
@@ -117,8 +119,8 @@ def bench_skills(overrides: list[str], episodes: int = 4) -> dict:
     }
 
 
-def bench_morl(overrides: list[str], blocks: int = 2) -> dict:
-    """Training throughput (env steps/s, updates included) of GIM-MORL and IM-MORL on TS."""
+def bench_morl(overrides: list[str], blocks: int = 2, names: tuple[str, ...] = ("gim_morl", "im_morl")) -> dict:
+    """Training throughput (env steps/s, updates included) of phase-2 learners on TS."""
     import torch
 
     from gim.envs import make_env
@@ -126,8 +128,9 @@ def bench_morl(overrides: list[str], blocks: int = 2) -> dict:
     from gim.morl.protocol import resolve_library
 
     torch.set_num_threads(1)
+    torch.set_flush_denormal(True)
     out = {}
-    for name in ("gim_morl", "im_morl"):
+    for name in names:
         cfg = compose([*overrides, f"method={name}", "scenario=ts", "protocol.episodes_per_preference=2"])
         env = make_env(cfg)
         library = resolve_library(cfg) if name == "gim_morl" else None
@@ -140,7 +143,8 @@ def bench_morl(overrides: list[str], blocks: int = 2) -> dict:
             n += sum(r.length for r in records)
         out[f"{name}_steps_per_s"] = round(n / (time.perf_counter() - start), 1)
         method.close()
-    out["gim_over_im"] = round(out["gim_morl_steps_per_s"] / out["im_morl_steps_per_s"], 2)
+    if "gim_morl" in names and "im_morl" in names:
+        out["gim_over_im"] = round(out["gim_morl_steps_per_s"] / out["im_morl_steps_per_s"], 2)
     return out
 
 
@@ -212,3 +216,112 @@ def bench_update(overrides: list[str], updates: int = 200) -> dict:
         "ours_speedup_over_sb3_default": round(med["sb3_default_ms"] / med["ours_ms"], 3),
         "tlo_over_scalar": round(med["tlo_ms"] / med["ours_ms"], 3),
     }
+
+
+def bench_price(overrides: list[str], budgets: tuple[str, ...] = ("default", "paper"), cores: int = 64) -> dict:
+    """Core-hours of ``gim reproduce`` at each budget: measured cost per learning step times the budget's counts.
+
+    Costs (seconds per control step, one thread, this machine): phase 1's practice step (a DDPG update each)
+    and evaluation step (env + actor); phase 2's training step of each learner at the budget's update rate;
+    the floors' step.  Counts: phase 1 ``cycles x (episodes_per_cycle + 10 skills x eval_episodes) x 150``
+    per run, 2 samplers x seeds runs; phase 2 ``(train_episodes + bookkeeping + 10 x test_episodes) x 150``
+    per run, per method x 3 scenarios x 2 groups x seeds.  Wall-clock hours on ``cores`` cores assume perfect
+    packing (one job per core).
+    """
+    from gim.envs import make_env
+    from gim.morl.methods import methods as registered
+
+    out: dict = {}
+    skills = bench_skills([*overrides, "budget=smoke"])
+    practise_s = 1.0 / skills["learning_cycle_steps_per_s"]
+    env = make_env(compose([*overrides, "scenario=arena"]))
+    env_s = 1.0 / env_steps_per_second(env, 600)
+    env.close()
+    eval_s = env_s * 1.15  # the env step plus one actor forward (measured as about 15 % of a step)
+    out["cost_s_per_step"] = {"phase1_practise": practise_s, "phase1_eval": eval_s, "floor": env_s * 1.15}
+    for budget in budgets:
+        cfg = compose([*overrides, f"budget={budget}"])
+        steps_ep = int(cfg.env.sim.episode_steps)
+        sl, p = cfg.skill_learning, cfg.protocol
+        seeds = int(cfg.budget.seeds)
+        per_run_1 = int(sl.cycles) * (int(sl.episodes_per_cycle) * steps_ep * practise_s)
+        per_run_1 += int(sl.cycles) * 10 * int(sl.eval_episodes) * steps_ep * eval_s
+        phase1_h = 2 * seeds * per_run_1 / 3600
+        speeds = bench_morl([*overrides, f"budget={budget}"], names=("gim_morl", "im_morl", "ols", "tlo"))
+        blocks = -(-int(p.train_episodes) // int(p.episodes_per_preference))
+        phase2_h = 0.0
+        per_method = {}
+        for m in registered():
+            learn_steps = (int(p.train_episodes) + 10 * int(p.test_episodes)) * steps_ep
+            if m in ("random_skills", "random_actions"):
+                secs = 10 * int(p.test_episodes) * steps_ep * env_s * 1.15
+            else:
+                secs = learn_steps / speeds[f"{m}_steps_per_s"]
+                if m in ("ols", "tlo"):
+                    secs += blocks * int(p.eval_episodes) * steps_ep * eval_s
+            hours = 3 * 2 * seeds * secs / 3600
+            per_method[m] = round(hours, 2)
+            phase2_h += hours
+            out["cost_s_per_step"][f"phase2_{m}_{budget}"] = 1.0 / speeds.get(f"{m}_steps_per_s", 1.0 / env_s)
+        total = phase1_h + phase2_h
+        out[budget] = {
+            "seeds": seeds,
+            "phase1_core_hours": round(phase1_h, 2),
+            "phase2_core_hours": round(phase2_h, 2),
+            "phase2_core_hours_per_method": per_method,
+            "total_core_hours": round(total, 2),
+            "wall_hours_on_2_cores": round(total / 2, 2),
+            f"wall_hours_on_{cores}_cores": round(total / cores, 2),
+        }
+    out["cost_s_per_step"] = {k: round(v, 6) for k, v in out["cost_s_per_step"].items()}
+    return out
+
+
+def bench_startup(overrides: list[str]) -> dict:
+    """Fixed cost per run: ``gim --help``; a whole smoke floor run as its own process; and inside one worker
+    process (as in a sweep or ``gim reproduce``), a run's time beyond its episodes (MLflow, config, env build)."""
+    import os
+    import subprocess
+    import sys
+    import tempfile
+
+    from gim.morl.protocol import run_protocol
+
+    out: dict = {}
+    with tempfile.TemporaryDirectory(prefix="gim-bench-") as tmp:
+        env = dict(os.environ, MLFLOW_TRACKING_URI=f"sqlite:///{tmp}/mlflow.db")
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "gim.cli", "--help"], capture_output=True, env=env, check=True)
+        out["help_s"] = round(time.perf_counter() - start, 3)
+        start = time.perf_counter()
+        subprocess.run(
+            [sys.executable, "-m", "gim.cli", "morl", "run", "method=random_actions", f"runs_dir={tmp}/a"],
+            capture_output=True,
+            env=env,
+            check=True,
+        )
+        out["smoke_floor_run_own_process_s"] = round(time.perf_counter() - start, 3)
+        old = os.environ.get("MLFLOW_TRACKING_URI")
+        os.environ["MLFLOW_TRACKING_URI"] = env["MLFLOW_TRACKING_URI"]
+        try:
+            times = []
+            for seed in (0, 1, 2):
+                cfg = compose([*overrides, "method=random_actions", f"seed={seed}", f"runs_dir={tmp}/b"])
+                start = time.perf_counter()
+                run_protocol(cfg, progress=False)
+                times.append(time.perf_counter() - start)
+            from gim.envs import make_env
+
+            e = make_env(compose([*overrides, "scenario=ts"]))
+            step_s = 1.0 / env_steps_per_second(e, 600)
+            e.close()
+            episodes = 10 * int(cfg.protocol.test_episodes) * int(cfg.env.sim.episode_steps)
+            fixed = [t - episodes * step_s for t in times[1:]]  # the first run pays the worker's imports
+        finally:
+            if old is None:
+                os.environ.pop("MLFLOW_TRACKING_URI", None)
+            else:
+                os.environ["MLFLOW_TRACKING_URI"] = old
+    out["in_worker_run_s"] = round(float(np.median(times[1:])), 3)
+    out["in_worker_fixed_cost_s"] = round(float(np.median(fixed)), 3)
+    return out

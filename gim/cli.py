@@ -239,11 +239,20 @@ def bench_all(ctx: typer.Context) -> None:
     if ctx.invoked_subcommand is None:
         from gim.bench import bench_env as env_run
         from gim.bench import bench_morl as morl_run
+        from gim.bench import bench_price as price_run
         from gim.bench import bench_skills as skills_run
+        from gim.bench import bench_startup as startup_run
+        from gim.bench import bench_update as update_run
 
-        result = {"env": env_run(["budget=default"]), "skills": skills_run([])}
+        result = {
+            "env": env_run(["budget=default"]),
+            "update": update_run(["budget=default"]),
+            "skills": skills_run([]),
+            "startup": startup_run([]),
+        }
         try:
             result["morl"] = morl_run([])
+            result["price"] = price_run([])
         except UserError as exc:
             result["morl"] = {"skipped": str(exc)}
         typer.echo(json.dumps(result, indent=2))
@@ -263,6 +272,30 @@ def bench_skills(overrides: Overrides = None) -> None:
     from gim.bench import bench_skills as run
 
     typer.echo(json.dumps({"skills": run(list(overrides or []))}, indent=2))
+
+
+@bench_app.command("update")
+def bench_update(overrides: Overrides = None) -> None:
+    """One DDPG gradient step: SB3's default against the project's learners, and TLO's against a scalar one."""
+    from gim.bench import bench_update as run
+
+    typer.echo(json.dumps({"update": run(list(overrides or []))}, indent=2))
+
+
+@bench_app.command("startup")
+def bench_startup(overrides: Overrides = None) -> None:
+    """Fixed cost: `gim --help`, a smoke `gim morl run` to its first step, and a run inside a sweep's worker."""
+    from gim.bench import bench_startup as run
+
+    typer.echo(json.dumps({"startup": run(list(overrides or []))}, indent=2))
+
+
+@bench_app.command("price")
+def bench_price(overrides: Overrides = None) -> None:
+    """Core-hours of `gim reproduce` at the default and paper budgets, from measured costs per step."""
+    from gim.bench import bench_price as run
+
+    typer.echo(json.dumps({"price": run(list(overrides or []))}, indent=2))
 
 
 @bench_app.command("morl")
