@@ -57,8 +57,10 @@ def envs_show(
     from gim.envs import make_env
     from gim.envs.render import save_camera_png, save_layout_png
     from gim.envs.sensors import SENSOR_ANGLES_DEG
+    from gim.runs import check_writable
 
     cfg = compose(overrides)
+    check_writable(out, "--out")
     env = make_env(cfg)
     env.reset(seed=int(cfg.seed))
     out.mkdir(parents=True, exist_ok=True)
@@ -180,6 +182,7 @@ def report(
         records_from_mlflow,
         write_report,
     )
+    from gim.runs import check_writable
 
     methods = [method_key(m) for m in compare.split(",") if m.strip()]
     if not methods:
@@ -200,6 +203,7 @@ def report(
     records = load_records(source)
     md, figs, result = build_report(records, methods, references, expected)
     target = out or (Path(cfg.runs_dir) / "report")
+    check_writable(target, "--out")
     html, mdfile = write_report(md, figs, target)
     log_statistics(result, target, cfg.experiment, cfg.runs_dir, records.morl)
     typer.echo(f"wrote {html} and {mdfile}")

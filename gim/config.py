@@ -482,7 +482,38 @@ def compose(overrides: list[str] | None = None, config_name: str = "config") -> 
         raise UserError(_explain(exc, overrides)) from exc
     finally:
         GlobalHydra.instance().clear()
+    check_values(cfg)
     return cfg
+
+
+#: counts that must be at least 1 (a run with none of them would do nothing, or divide by zero)
+POSITIVE = (
+    "budget.seeds",
+    "budget.bench_steps",
+    "env.sim.episode_steps",
+    "env.sim.substeps",
+    "env.nonstationary.every_episodes",
+    "skill_learning.cycles",
+    "skill_learning.episodes_per_cycle",
+    "skill_learning.eval_episodes",
+    "skill_learning.last_cycles",
+    "protocol.train_episodes",
+    "protocol.test_episodes",
+    "protocol.episodes_per_preference",
+    "protocol.eval_episodes",
+)
+
+
+def check_values(cfg: DictConfig) -> None:
+    """Values a schema's types cannot refuse (UserError, one line)."""
+    if int(cfg.seed) < 0:
+        raise UserError(f"seed must be a non-negative integer (got {cfg.seed})")
+    for key in POSITIVE:
+        value = OmegaConf.select(cfg, key)
+        if value is not None and int(value) < 1:
+            raise UserError(f"{key} must be at least 1 (got {value})")
+    if not 0 < float(cfg.env.nonstationary.fraction) <= 1:
+        raise UserError(f"env.nonstationary.fraction must be in (0, 1] (got {cfg.env.nonstationary.fraction})")
 
 
 def to_object(node: Any) -> Any:

@@ -56,3 +56,33 @@ def check_same_config(state: dict, expected_hash: str, run_dir: Path) -> None:
     """Refuse to continue a run folder written with another config."""
     if state and state.get("config_hash") != expected_hash:
         raise UserError(f"{run_dir} holds a run with a different config; delete it or set another runs_dir")
+
+
+def check_writable(folder: str | Path, what: str = "runs_dir") -> None:
+    """Refuse, before any work, a folder that cannot be made or written (UserError); leave nothing behind."""
+    import os
+    import tempfile
+
+    path = Path(folder)
+    missing = []
+    p = path
+    while not p.exists():
+        missing.append(p)
+        if p.parent == p:
+            break
+        p = p.parent
+    if p.exists() and not p.is_dir():
+        raise UserError(f"{what} {folder} cannot be used: {p} is a file, not a folder")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix=".gim-write-check-", dir=path)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise UserError(f"{what} {folder} cannot be written: {exc.strerror or exc}") from exc
+    finally:
+        for d in missing:  # the folders made only for the check (deepest first)
+            try:
+                d.rmdir()
+            except OSError:
+                pass

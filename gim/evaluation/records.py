@@ -124,9 +124,13 @@ def records_from_mlflow(experiment: str, runs_dir: str, dest: Path) -> Path:
     """Download the records of an MLflow experiment into ``dest`` in the run-folder layout."""
     import mlflow
 
-    from gim.tracking import tracking_uri
+    from gim.tracking import _quiet, tracking_uri
 
-    mlflow.set_tracking_uri(tracking_uri(runs_dir))
+    _quiet()
+    uri = tracking_uri(runs_dir)
+    if uri.startswith("sqlite:///") and not Path(uri[len("sqlite:///") :]).is_file():
+        raise UserError(f"no MLflow experiment '{experiment}': there is no store at {uri}")
+    mlflow.set_tracking_uri(uri)
     exp = mlflow.get_experiment_by_name(experiment)
     if exp is None:
         raise UserError(f"no MLflow experiment '{experiment}' at {mlflow.get_tracking_uri()}")

@@ -154,6 +154,7 @@ def run_protocol(cfg: DictConfig, progress: bool = True) -> dict:
     from gim.ddpg import configure_torch
     from gim.tracking import mlflow_run
 
+    runs.check_writable(cfg.runs_dir)
     configure_torch(cfg.compute)
     cls, env, library = validate(cfg)
     out = run_dir_for(cfg)

@@ -239,6 +239,8 @@ class SkillTrainer:
 
 def train_skills(cfg: DictConfig, progress: bool = True) -> dict:
     """``gim skills train``: one run (resumed when its folder holds a checkpoint)."""
+    validate(cfg)
+    runs.check_writable(cfg.runs_dir)
     out = run_dir_for(cfg)
     if (out / "library" / "manifest.json").is_file() and (out / "metrics.json").is_file():
         if runs.read_state(out / "checkpoint").get("config_hash") == config_hash(cfg):
