@@ -7,25 +7,11 @@ Importing this package registers the Gymnasium ids ``gim/Arena-v0``,
 
 from __future__ import annotations
 
-import gymnasium as gym
-
-#: scenario name (as in ``scenario=...``) -> (Gymnasium id, env class path)
-ENV_IDS: dict[str, tuple[str, str]] = {
-    "arena": ("gim/Arena-v0", "gim.envs.scenarios.static_arena:ArenaEnv"),
-    "sar": ("gim/SearchRescue-v0", "gim.envs.scenarios.search_rescue:SearchRescueEnv"),
-    "ts": ("gim/TreasureSearch-v0", "gim.envs.scenarios.treasure_search:TreasureSearchEnv"),
-    "rg": ("gim/ResourceGathering-v0", "gim.envs.scenarios.resource_gathering:ResourceGatheringEnv"),
-}
-
-
-def register_envs() -> None:
-    """Register every gim env id with Gymnasium (idempotent)."""
-    for env_id, entry in ENV_IDS.values():
-        if env_id not in gym.registry:
-            gym.register(id=env_id, entry_point=entry)
-
+from gim._ids import ENV_IDS, register_envs
 
 register_envs()
+
+__all__ = ["ENV_IDS", "make_env", "register_envs"]
 
 
 def make_env(cfg, **kwargs):

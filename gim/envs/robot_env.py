@@ -107,6 +107,7 @@ class RobotEnv(gym.Env):
         self.observation_space = gym.spaces.Box(0.0, 1.0, (n_obs,), dtype=np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (4,), dtype=np.float32)
         n = self.scenario.n_objectives
+        self.reward_dim = n  # MO-Gymnasium's convention (its wrappers and MORL-Baselines read it)
         self.reward_space = gym.spaces.Box(
             np.array(self.scenario.reward_low, dtype=np.float32).reshape(n),
             np.array(self.scenario.reward_high, dtype=np.float32).reshape(n),
