@@ -270,6 +270,7 @@ def test_a_killed_morl_run_resumes_to_the_same_results(tmp_path):
     ref = tmp_path / "whole" / "morl" / "ts" / "stationary" / "im_morl" / "seed2"
     assert (ref / "episodes.csv").read_text() == (run / "episodes.csv").read_text()
     a, b = json.loads((ref / "summary.json").read_text()), json.loads((run / "summary.json").read_text())
+    assert a.pop("mlflow_run_id") != b.pop("mlflow_run_id")  # two stores, two runs; every result the same
     assert a == b
 
 

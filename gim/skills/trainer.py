@@ -26,7 +26,8 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 
 from gim import runs
-from gim.ddpg import SkillDDPG, configure_torch, make_ddpg, quiet_logger
+from gim.checkpoint import load_model, load_state, model_files, save_model, save_state
+from gim.ddpg import SkillDDPG, configure_torch, make_ddpg
 from gim.errors import UserError
 from gim.evaluation.metrics import exploration_ratio, success_ratio_last_cycles
 from gim.runs import stream_seed
@@ -34,6 +35,8 @@ from gim.skills.env import SkillEnv
 from gim.skills.library import SkillLibrary
 from gim.skills.rewards import SKILL_NAMES, SKILLS, episode_succeeds
 from gim.skills.samplers import make_sampler
+
+CHECKPOINT_FORMAT = 2  # 2: safetensors + JSON + npz (1 was SB3's pickled zips and buffers)
 
 
 def config_hash(cfg: DictConfig) -> str:
@@ -88,14 +91,16 @@ class SkillTrainer:
         if not state:
             return False
         runs.check_same_config(state, config_hash(self.cfg), self.run_dir)
+        if state.get("format") != CHECKPOINT_FORMAT:
+            raise UserError(
+                f"{self.ckpt} was written by an older gim (pickled SB3 files, which are never loaded now); "
+                f"delete {self.run_dir} to start over"
+            )
         for k_str, stem in state["files"].items():
             k = int(k_str)
-            model = self._ddpg.load(str(self.ckpt / f"{stem}.zip"), env=self.envs[k], device=self.device)
-            model.load_replay_buffer(str(self.ckpt / f"{stem}.buffer.pkl"))
-            model.set_logger(quiet_logger())  # load() forgets it
-            self.models[k] = model
+            load_model(self.models[k], self.ckpt / stem)  # safetensors, JSON and npz: nothing is unpickled
             self.files[k] = stem
-        self.sampler.load_state_dict(torch.load(self.ckpt / state["sampler"], weights_only=False))
+        self.sampler.load_state_dict(load_state(self.ckpt / state["sampler"]))
         self.rows = state["rows"]
         self.mlflow_run_id = state.get("mlflow_run_id")
         self.next_cycle = int(state["cycle_done"]) + 1
@@ -104,13 +109,12 @@ class SkillTrainer:
     def _checkpoint(self, cycle: int, skill: int) -> None:
         self.ckpt.mkdir(parents=True, exist_ok=True)
         stem = f"skill{skill}.c{cycle}"
-        model = self.models[skill]
-        model.save(str(self.ckpt / f"{stem}.zip"))
-        model.save_replay_buffer(str(self.ckpt / f"{stem}.buffer.pkl"))
+        save_model(self.models[skill], self.ckpt / stem)
         self.files[skill] = stem
-        sampler_file = f"sampler.c{cycle}.pt"
-        torch.save(self.sampler.state_dict(), self.ckpt / sampler_file)
+        sampler_file = f"sampler.c{cycle}"
+        save_state(self.ckpt / sampler_file, self.sampler.state_dict())
         state = {
+            "format": CHECKPOINT_FORMAT,
             "cycle_done": cycle,
             "files": {str(k): v for k, v in self.files.items()},
             "sampler": sampler_file,
@@ -119,8 +123,8 @@ class SkillTrainer:
             "config_hash": config_hash(self.cfg),
         }
         runs.write_state(self.ckpt, state)
-        keep = {f"{v}.zip" for v in self.files.values()} | {f"{v}.buffer.pkl" for v in self.files.values()}
-        keep |= {sampler_file, runs.STATE}
+        keep = set().union(*(model_files(v) for v in self.files.values()))
+        keep |= {f"{sampler_file}.json", f"{sampler_file}.safetensors", runs.STATE}
         for f in self.ckpt.iterdir():
             if f.name not in keep:
                 f.unlink()

@@ -18,9 +18,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import torch
 from safetensors.torch import load_file, save_file
 
+from gim.checkpoint import load_state, save_state
 from gim.ddpg import PolicyDDPG, deterministic_actor, make_ddpg, prepare_replay, resolve_device
 from gim.envs.wrappers import LinearScalarisation
 from gim.morl.explorer import PreferenceExplorer
@@ -161,7 +161,7 @@ class IMMORL(Method):
         (folder / "method.json").write_text(json.dumps(meta))
         if self.relabel:
             self.model.replay_buffer.save_arrays(folder / "replay.npz")
-        torch.save(self.explorer.state_dict(), folder / "explorer.pt")
+        save_state(folder / "explorer", self.explorer.state_dict())
 
     def load(self, folder: Path) -> None:
         meta = json.loads((folder / "method.json").read_text())
@@ -182,7 +182,7 @@ class IMMORL(Method):
             self.model.replay_buffer.load_arrays(folder / "replay.npz")
             if self.last_preference is not None:
                 self.model.replay_buffer.preference = self.last_preference
-        self.explorer.load_state_dict(torch.load(folder / "explorer.pt", weights_only=False))
+        self.explorer.load_state_dict(load_state(folder / "explorer"))
 
     def coverage_set(self) -> list[dict[str, Any]]:
         out = []
