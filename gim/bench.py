@@ -325,3 +325,55 @@ def bench_startup(overrides: list[str]) -> dict:
     out["in_worker_run_s"] = round(float(np.median(times[1:])), 3)
     out["in_worker_fixed_cost_s"] = round(float(np.median(fixed)), 3)
     return out
+
+
+TODAYS = ["compute.flush_denormal=false", "compute.lean_update=false"]  # the settings before issue 13
+
+
+def bench_learning_step(overrides: list[str], repeats: int = 2) -> dict:
+    """Control steps per second with learning, the project's settings against today's (SB3's update, Adam
+    unfused, subnormals kept), in this process, interleaved: phase 1's practice and IM-MORL's training block."""
+    import torch
+
+    from gim.envs import make_env
+    from gim.morl.methods import method_class
+    from gim.skills.trainer import SkillTrainer
+
+    def phase1(extra):
+        cfg = compose([*overrides, *extra, "skill_learning.ddpg.learning_starts=150"])
+        trainer = SkillTrainer(cfg)
+        torch.set_flush_denormal(bool(cfg.compute.flush_denormal))
+        trainer.practise(0, 0)  # past learning_starts
+        start = time.perf_counter()
+        trainer.practise(1, 0)
+        steps = int(cfg.skill_learning.episodes_per_cycle) * int(cfg.env.sim.episode_steps)
+        trainer.close()
+        return steps / (time.perf_counter() - start)
+
+    def im_morl(extra):
+        cfg = compose([*overrides, *extra, "method=im_morl", "scenario=ts", "method.ddpg.learning_starts=150"])
+        env = make_env(cfg)
+        method = method_class("im_morl")(cfg, env, 0, None)
+        torch.set_flush_denormal(bool(cfg.compute.flush_denormal))
+        method.train_block(0, 2)
+        start = time.perf_counter()
+        _, records = method.train_block(1, 2)
+        rate = sum(r.length for r in records) / (time.perf_counter() - start)
+        method.close()
+        return rate
+
+    old1 = [*TODAYS, "skill_learning.ddpg.fused_adam=false"]
+    old2 = [*TODAYS, "method.ddpg.fused_adam=false"]
+    rates: dict[str, list[float]] = {"phase1_today": [], "phase1_ours": [], "im_morl_today": [], "im_morl_ours": []}
+    for _ in range(repeats):
+        rates["phase1_today"].append(phase1(old1))
+        rates["phase1_ours"].append(phase1([]))
+        rates["im_morl_today"].append(im_morl(old2))
+        rates["im_morl_ours"].append(im_morl([]))
+    torch.set_flush_denormal(True)
+    med = {k: float(np.median(v)) for k, v in rates.items()}
+    return {
+        **{f"{k}_steps_per_s": round(v, 1) for k, v in med.items()},
+        "phase1_ratio": round(med["phase1_ours"] / med["phase1_today"], 3),
+        "im_morl_ratio": round(med["im_morl_ours"] / med["im_morl_today"], 3),
+    }

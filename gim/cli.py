@@ -242,6 +242,7 @@ def bench_all(ctx: typer.Context) -> None:
     """Run every benchmark when no sub-command is given."""
     if ctx.invoked_subcommand is None:
         from gim.bench import bench_env as env_run
+        from gim.bench import bench_learning_step as step_run
         from gim.bench import bench_morl as morl_run
         from gim.bench import bench_price as price_run
         from gim.bench import bench_skills as skills_run
@@ -251,6 +252,7 @@ def bench_all(ctx: typer.Context) -> None:
         result = {
             "env": env_run(["budget=default"]),
             "update": update_run(["budget=default"]),
+            "learning_step": step_run(["budget=default"]),
             "skills": skills_run([]),
             "startup": startup_run([]),
         }
@@ -284,6 +286,14 @@ def bench_update(overrides: Overrides = None) -> None:
     from gim.bench import bench_update as run
 
     typer.echo(json.dumps({"update": run(list(overrides or []))}, indent=2))
+
+
+@bench_app.command("step")
+def bench_step(overrides: Overrides = None) -> None:
+    """Learning steps per second, the project's settings against today's: phase 1 and IM-MORL."""
+    from gim.bench import bench_learning_step as run
+
+    typer.echo(json.dumps({"learning_step": run(["budget=default", *(overrides or [])])}, indent=2))
 
 
 @bench_app.command("startup")

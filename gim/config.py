@@ -147,6 +147,7 @@ class ComputeConfig:
 
     device: Device = Device.auto
     flush_denormal: bool = True  # subnormal floats flushed to 0 (about 11 % of a trained model's state was subnormal)
+    lean_update: bool = True  # gim.ddpg.LeanUpdate (bit-identical to SB3's update); false: SB3's own train()
 
 
 @dataclass

@@ -38,7 +38,8 @@ class LeanUpdate:
 
     def _lean(self) -> bool:
         return (
-            self.policy_delay == 1
+            getattr(self, "lean_update", True)
+            and self.policy_delay == 1
             and self.target_noise_clip == 0  # DDPG: TD3's target noise clipped to [0, 0]
             and not self.critic_batch_norm_stats
             and not self.actor_batch_norm_stats
@@ -162,7 +163,7 @@ def configure_torch(compute=None) -> str:
     return resolve_device(compute)
 
 
-def make_ddpg(cls, env, d, seed: int, device: str = "cpu", **extra):
+def make_ddpg(cls, env, d, seed: int, device: str = "cpu", lean: bool = True, **extra):
     """``cls("MlpPolicy", env, ...)`` with the config's hyper-parameters and Ornstein-Uhlenbeck noise."""
     from stable_baselines3.common.noise import OrnsteinUhlenbeckActionNoise
 
@@ -191,4 +192,5 @@ def make_ddpg(cls, env, d, seed: int, device: str = "cpu", **extra):
         **extra,
     )
     model.set_logger(quiet_logger())
+    model.lean_update = bool(lean)
     return model

@@ -74,7 +74,8 @@ class SkillTrainer:
         self.episode_steps = int(cfg.env.sim.episode_steps)
         self._ddpg = SkillDDPG
         self.models = [
-            make_ddpg(SkillDDPG, env, d, stream_seed(self.seed, k, 11), self.device) for k, env in enumerate(self.envs)
+            make_ddpg(SkillDDPG, env, d, stream_seed(self.seed, k, 11), self.device, bool(cfg.compute.lean_update))
+            for k, env in enumerate(self.envs)
         ]
         sp = OmegaConf.to_container(cfg.sampler)
         name = sp.pop("name")

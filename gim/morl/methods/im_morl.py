@@ -72,7 +72,8 @@ class IMMORL(Method):
                 replay_buffer_kwargs={"n_objectives": self.n_objectives, "info_key": self.reward_key},
             )
         device = resolve_device(self.cfg.compute)
-        return make_ddpg(cls, self.env, self.cfg.method.ddpg, stream_seed(self.seed, 22), device, **extra)
+        lean = bool(self.cfg.compute.lean_update)
+        return make_ddpg(cls, self.env, self.cfg.method.ddpg, stream_seed(self.seed, 22), device, lean, **extra)
 
     def set_preference(self, preference: np.ndarray) -> None:
         self.env.preference = np.asarray(preference, dtype=np.float64)

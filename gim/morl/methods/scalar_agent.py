@@ -35,7 +35,8 @@ class ScalarAgent:
                 replay_buffer_kwargs={"n_objectives": n, "info_key": "vector_reward"},
             )
         device = resolve_device(cfg.compute)
-        self.model = make_ddpg(cls, self.env, cfg.method.ddpg, stream_seed(self.seed, 31), device, **extra)
+        lean = bool(cfg.compute.lean_update)
+        self.model = make_ddpg(cls, self.env, cfg.method.ddpg, stream_seed(self.seed, 31), device, lean, **extra)
         self.learning_starts = int(self.model.learning_starts)
 
     def start(self, weight: np.ndarray, params: dict | None, seed_parts: tuple[int, ...]) -> None:
