@@ -197,9 +197,12 @@ def bench_update(overrides: list[str], updates: int = 200) -> dict:
     plain_cfg["fused_adam"] = False
     from types import SimpleNamespace
 
-    plain = _filled(make_ddpg(DDPG, Spaces(), SimpleNamespace(**plain_cfg), 0), 2000)
-    ours = _filled(make_ddpg(PolicyDDPG, Spaces(), d, 0), 2000)
-    tlo = _filled(make_ddpg(TLODDPG, Spaces(), d, 0, n_objectives=2), 2000, n_objectives=2)
+    from gim.ddpg import resolve_device
+
+    dev = resolve_device(cfg.compute)
+    plain = _filled(make_ddpg(DDPG, Spaces(), SimpleNamespace(**plain_cfg), 0, dev, lean=False), 2000)
+    ours = _filled(make_ddpg(PolicyDDPG, Spaces(), d, 0, dev), 2000)
+    tlo = _filled(make_ddpg(TLODDPG, Spaces(), d, 0, dev, n_objectives=2), 2000, n_objectives=2)
     for m in (plain, ours, tlo):
         m.set_logger(quiet_logger())
     torch.set_flush_denormal(False)
@@ -212,6 +215,7 @@ def bench_update(overrides: list[str], updates: int = 200) -> dict:
         rows["tlo_ms"].append(_update_ms(tlo, updates))
     med = {k: float(np.median(v)) for k, v in rows.items()}
     return {
+        "device": dev,
         **{k: round(v, 3) for k, v in med.items()},
         "ours_speedup_over_sb3_default": round(med["sb3_default_ms"] / med["ours_ms"], 3),
         "tlo_over_scalar": round(med["tlo_ms"] / med["ours_ms"], 3),

@@ -33,7 +33,10 @@ class LeanUpdate:
     the actor's backward pass (SB3 computes them and the next critic step's
     ``zero_grad()`` discards them).  Any other TD3 setting runs SB3's own
     ``train()``.  ``tests/test_speed.py`` checks that the parameters after a
-    seeded run are bit-identical to SB3's.
+    seeded run are bit-identical to SB3's.  (SB3's noise draw also advances
+    torch's global generator; nothing here draws from it between the
+    re-seedings at every block and cycle, so skipping the draw changes no
+    number.  A future torch draw there would need the draw back.)
     """
 
     def _lean(self) -> bool:

@@ -167,3 +167,27 @@ def test_a_new_method_is_one_class_and_one_config_file(tmp_path, monkeypatch):
         ).read_text()
     )
     assert manifest["members"] == []
+
+
+def test_protocol_episodes_share_their_start_and_bookkeeping_sees_the_last_played_layout():
+    import gymnasium as gym
+
+    from gim.morl.methods.base import EpisodeRecorder
+
+    def recorder():
+        env = gym.make("gim/TreasureSearch-v0", layout_seed=4, non_stationary=True, disable_env_checker=True)
+        env.unwrapped.cfg.nonstationary.every_episodes = 5
+        return EpisodeRecorder(env, run_seed=4)
+
+    a, b = recorder(), recorder()
+    a.skip(5)
+    b.skip(5)
+    obs_a, _ = a.reset(seed=1)  # the method's own seed is replaced by the protocol episode's
+    obs_b, _ = b.reset(seed=999)
+    np.testing.assert_array_equal(obs_a, obs_b)
+    assert a.unwrapped.pose == b.unwrapped.pose and a.unwrapped.layout_moves == 1  # episode 5: one move
+    with a.bookkeeping():
+        a.reset(seed=7)
+        assert a.unwrapped.layout_moves == 0  # episode 4, the last one played, had none yet
+    a.close()
+    b.close()

@@ -175,3 +175,18 @@ def test_phase_1_claims_on_hand_made_records():
     claims = phase1_claims(pd.DataFrame(rows))
     assert claims[0]["verdict"] == REPRODUCED
     assert claims[1]["verdict"] == NOT_REPRODUCED  # every margin is 0.3: the top two are not the paper's
+
+
+def test_a_significant_opposite_contradicts_even_where_a_method_learned_nothing():
+    ours = {s: 10.0 + s for s in TEN}
+    worse = _rows(ours, {"ols": {s: 20.0 + s for s in TEN}, "tlo": {s: float(s) for s in TEN}})
+    assert significance_verdict(worse, not_learned=["GIM-MORL"]).verdict == CONTRADICTED
+    row = _rows(ours, {"im_morl": {s: 20.0 + s for s in TEN}})[0]
+    assert direction_verdict(False, row, not_learned=["GIM-MORL"]).verdict == CONTRADICTED
+    assert direction_verdict(True, row, not_learned=["GIM-MORL"]).verdict == UNTESTABLE
+
+
+def test_a_missing_floor_makes_learned_unknown_not_a_family_of_one():
+    ours = {s: 10.0 + s for s in TEN}
+    ok, why = learned(ours, {"random_skills": {s: float(s) for s in TEN}, "random_actions": {}})
+    assert ok is None and why == "floor runs missing: random_actions"

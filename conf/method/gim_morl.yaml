@@ -6,3 +6,5 @@ name: gim_morl
 label: GIM-MORL
 role: paper
 target: gim.morl.methods.gim_morl:GIMMORL
+ddpg:
+  learning_starts: 20   # skills of 5 control steps: the first update after 100 control steps, as the others'

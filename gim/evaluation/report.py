@@ -230,7 +230,7 @@ def build_report(
 ) -> tuple[str, dict[str, bytes], dict]:
     """Markdown text, figures (name -> PNG) and the result (claims, missing runs, statistics)."""
     shown = [OURS] + [m for m in compare if m != OURS]
-    paper = [m for m in paper_methods() if m in shown]
+    paper = list(paper_methods())  # the claims and their Holm families: every paper method, whatever is shown
     md: list[str] = []
     figs: dict[str, bytes] = {}
     claims: list[dict] = []
@@ -238,6 +238,8 @@ def build_report(
     dropped: list[str] = []
     df = morl_frame(records)
     budgets = sorted(set(df.budget)) if not df.empty else []
+    if len(budgets) > 1:
+        raise UserError(f"the records mix budgets ({', '.join(budgets)}); point --runs at one budget's runs")
     seeds = sorted(set(df.seed)) if not df.empty else sorted(set(records.skills.seed))
     md += [
         "# GIM-MORL reproduction report",
@@ -249,6 +251,13 @@ def build_report(
         f"Python {platform.python_version()}",
     ]
     md += [f"- differs from the paper: {line}" for line in rule_differences(list(df.rules) if not df.empty else [])]
+    book = {r["method"]: r.get("bookkeeping_episodes", 0) for r in records.morl if r.get("bookkeeping_episodes")}
+    if book:
+        md.append(
+            "- bookkeeping: "
+            + ", ".join(f"{LABEL[m]} plays {n} value-estimate rollouts per run" for m, n in sorted(book.items()))
+            + " besides the training budget (no learning; the other methods play none)"
+        )
     md += [""]
     md += _phase1(records.skills, records.skill_curves, figs, missing)
     claims += phase1_claims(records.skills)

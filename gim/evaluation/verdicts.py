@@ -47,9 +47,9 @@ class Verdict:
 
 def learned(ours: dict[int, float], floors: dict[str, dict[int, float]]) -> tuple[bool | None, str]:
     """Did a method beat every floor on the same seeds?  None when a floor's runs are missing."""
-    floors = {f: v for f, v in floors.items() if v}
-    if not floors or not ours:
-        return None, "floor runs missing"
+    absent = [f for f, v in floors.items() if not v]
+    if not floors or absent or not ours:
+        return None, "floor runs missing" + (f": {', '.join(absent)}" if absent else "")
     rows = comparison_table(ours, floors)
     if all(r["can_reach_005"] for r in rows):
         ok = all(r["p_holm"] < ALPHA and r["hl"] > 0 for r in rows)
@@ -102,12 +102,22 @@ def _precheck(missing: list[str], not_learned: list[str]) -> Verdict | None:
 
 
 def significance_verdict(rows: list[dict], missing: list[str] = (), not_learned: list[str] = ()) -> Verdict:
-    """ "Ours significantly better than each of ``rows``' methods" (one Holm family), its verdict."""
-    pre = _precheck(list(missing), list(not_learned))
+    """ "Ours significantly better than each of ``rows``' methods" (one Holm family), its verdict.
+
+    A comparator significantly better contradicts the claim whatever else holds (checked right after missing
+    runs); otherwise a method that did not beat the floors, or a test that cannot reach 0.05, makes it untestable.
+    """
+    pre = _precheck(list(missing), [])
     if pre:
         return pre
     if not rows:
         return Verdict(UNTESTABLE, "runs missing: no comparator")
+    against = [r for r in rows if r["p_holm"] < ALPHA and r["hl"] < 0]
+    if against:
+        return Verdict(CONTRADICTED, f"{', '.join(r['method'] for r in against)} significantly better")
+    pre = _precheck([], list(not_learned))
+    if pre:
+        return pre
     if all(r["n_nonzero"] == 0 for r in rows):
         return Verdict(UNTESTABLE, "every difference is 0 (a degenerate quantity)")
     stuck = [r for r in rows if not r["can_reach_005"]]
@@ -115,9 +125,6 @@ def significance_verdict(rows: list[dict], missing: list[str] = (), not_learned:
         worst = max(r["attainable_p"] for r in stuck)
         n = min(r["n_nonzero"] for r in stuck)
         return Verdict(UNTESTABLE, f"attainable Holm p {worst:.3f} >= 0.05 ({n} non-zero pairs)")
-    against = [r for r in rows if r["p_holm"] < ALPHA and r["hl"] < 0]
-    if against:
-        return Verdict(CONTRADICTED, f"{', '.join(r['method'] for r in against)} significantly better")
     if all(r["p_holm"] < ALPHA and r["hl"] > 0 for r in rows):
         return Verdict(REPRODUCED, f"Holm p <= {max(r['p_holm'] for r in rows):.3f} against all")
     weak = [f"{r['method']} (Holm p {r['p_holm']:.3f})" for r in rows if not (r["p_holm"] < ALPHA and r["hl"] > 0)]
@@ -127,14 +134,18 @@ def significance_verdict(rows: list[dict], missing: list[str] = (), not_learned:
 def direction_verdict(
     holds: bool, opposite: dict | None, missing: list[str] = (), not_learned: list[str] = ()
 ) -> Verdict:
-    """A claim of direction only; ``opposite`` is the Wilcoxon row of the comparison that would contradict it."""
-    pre = _precheck(list(missing), list(not_learned))
+    """A claim of direction only; ``opposite`` is the Wilcoxon row of the comparison that would contradict it
+    (a significant opposite contradicts the claim even where a method did not beat the floors)."""
+    pre = _precheck(list(missing), [])
+    if pre:
+        return pre
+    if not holds and opposite is not None and opposite["p"] < ALPHA and opposite["hl"] < 0:
+        return Verdict(CONTRADICTED, f"the opposite, p {opposite['p']:.3f}")
+    pre = _precheck([], list(not_learned))
     if pre:
         return pre
     if holds:
         return Verdict(REPRODUCED, "direction as stated (no significance stated)")
-    if opposite is not None and opposite["p"] < ALPHA and opposite["hl"] < 0:
-        return Verdict(CONTRADICTED, f"the opposite, p {opposite['p']:.3f}")
     return Verdict(NOT_REPRODUCED, "direction differs, not significantly")
 
 
@@ -149,17 +160,23 @@ def ranking_top2_verdict(
 
     Contradicted when the best method outside ``expected`` is significantly above the weaker of ``expected``.
     """
-    pre = _precheck(list(missing), list(not_learned))
+    pre = _precheck(list(missing), [])
     ranking = sorted(means, key=lambda m: -means[m])
     if pre:
         return pre, ranking[:2]
-    if set(ranking[:2]) == expected:
+    holds = set(ranking[:2]) == expected
+    if not holds:
+        outside = [m for m in ranking if m not in expected]
+        weaker = min(expected, key=lambda m: means[m])
+        row = paired_wilcoxon(per_seed[weaker], per_seed[outside[0]])  # weaker - best outside
+        if row["p"] < ALPHA and row["hl"] < 0:
+            why = f"{outside[0]} significantly above {weaker}, p {row['p']:.3f}"
+            return Verdict(CONTRADICTED, why), ranking[:2]
+    pre = _precheck([], list(not_learned))
+    if pre:
+        return pre, ranking[:2]
+    if holds:
         return Verdict(REPRODUCED, "direction as stated (no significance stated)"), ranking[:2]
-    outside = [m for m in ranking if m not in expected]
-    weaker = min(expected, key=lambda m: means[m])
-    row = paired_wilcoxon(per_seed[weaker], per_seed[outside[0]])  # weaker - best outside
-    if row["p"] < ALPHA and row["hl"] < 0:
-        return Verdict(CONTRADICTED, f"{outside[0]} significantly above {weaker}, p {row['p']:.3f}"), ranking[:2]
     return Verdict(NOT_REPRODUCED, "another order, not significantly"), ranking[:2]
 
 

@@ -247,7 +247,7 @@ def _check_block(method: str, phase: str, block: int, records: list, episodes: i
 
 
 def _hash_of_run(cfg: DictConfig) -> str:
-    keys = ("seed", "stationary", "scenario", "method", "protocol", "env")
+    keys = ("seed", "stationary", "scenario", "method", "protocol", "env", "compute")
     return runs.config_hash(cfg, keys, skills=str(cfg.skills))
 
 

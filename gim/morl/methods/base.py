@@ -15,6 +15,8 @@ from omegaconf import DictConfig
 
 from gim.skills.library import SkillLibrary
 
+EPISODE_STREAM = 0x65706973  # separates the protocol episodes' reset seeds from other streams
+
 
 @dataclass
 class EpisodeRecord:
@@ -32,14 +34,19 @@ class EpisodeRecorder(gym.Wrapper):
 
     The layout of an episode is a function of the *protocol's* episode
     counter, the same for every method: ``episode`` protocol episodes have
-    finished, and the next reset starts protocol episode ``episode``.  Inside
-    :meth:`bookkeeping` (a method's own value estimates) episodes run on the
-    current layout, are kept apart and never advance the counter; extra resets
-    (SB3 resets on every ``learn()``) do not advance it either.
+    finished, and the next reset starts protocol episode ``episode``, with the
+    reset seed ``stream_seed(run_seed, EPISODE_STREAM, episode)`` whatever seed
+    the method passes (so every method's protocol episode ``e`` starts from the
+    same pose and draws the same random events).  Inside :meth:`bookkeeping`
+    (a method's own value estimates) episodes run on the layout of the last
+    protocol episode played, with the method's own seeds, are kept apart and
+    never advance the counter; extra resets (SB3 resets on every ``learn()``)
+    do not advance it either.
     """
 
-    def __init__(self, env: gym.Env) -> None:
+    def __init__(self, env: gym.Env, run_seed: int = 0) -> None:
         super().__init__(env)
+        self.run_seed = int(run_seed)
         self.episode = 0  # protocol episodes finished so far
         self.bookkeeping_episodes = 0  # bookkeeping rollouts finished so far
         self.finished: list[EpisodeRecord] = []
@@ -49,8 +56,14 @@ class EpisodeRecorder(gym.Wrapper):
         self._len = 0
 
     def reset(self, **kwargs):
+        from gim.runs import stream_seed
+
         self._ret, self._len = None, 0  # an unfinished episode is dropped
-        self.unwrapped.layout_episode = self.episode
+        if self._bookkeeping:
+            self.unwrapped.layout_episode = max(self.episode - 1, 0)
+        else:
+            self.unwrapped.layout_episode = self.episode
+            kwargs["seed"] = stream_seed(self.run_seed, EPISODE_STREAM, self.episode)
         return self.env.reset(**kwargs)
 
     def step(self, action):
@@ -112,7 +125,7 @@ class Method(ABC):
         self.cfg = cfg
         self.seed = int(seed)
         self.library = library
-        self.recorder = EpisodeRecorder(env)
+        self.recorder = EpisodeRecorder(env, self.seed)
         self.n_objectives = int(env.unwrapped.reward_space.shape[0])
 
     @abstractmethod
