@@ -200,8 +200,11 @@ def test_gim_morl_without_a_library_says_how_to_make_one(tmp_path):
         run_protocol(compose(["method=gim_morl", f"runs_dir={tmp_path}"]))
 
 
-@pytest.mark.parametrize("scenario", ["sar", "ts", "rg"])
-@pytest.mark.parametrize("stationary", [True, False])
+# the non-stationary group of every method on TS is run by test_fair_comparison; here every scenario
+@pytest.mark.parametrize(
+    "scenario, stationary",
+    [("sar", True), ("ts", True), ("rg", True), ("sar", False), ("rg", False)],
+)
 @pytest.mark.parametrize("method", ["gim_morl", "im_morl"])
 def test_smoke_protocol_finishes_everywhere(tmp_path, monkeypatch, scenario, stationary, method):
     monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path}/mlflow.db")
