@@ -21,6 +21,32 @@ class ActsFromTheStart:
         return super()._sample_action(0, action_noise, n_envs)
 
 
+def soft_update(pairs, tau: float) -> None:
+    """The target networks' Polyak step, ``target = (1 - tau) target + tau param``, as SB3's
+    ``polyak_update`` computes it (a multiply and an add), in two ``_foreach`` calls per network."""
+    import torch as th
+
+    with th.no_grad():
+        for params, targets in pairs:
+            th._foreach_mul_(targets, 1 - tau)
+            th._foreach_add_(targets, params, alpha=tau)
+
+
+class frozen:
+    """Inside, ``params`` take no gradients (the critic's weights in the actor's backward pass)."""
+
+    def __init__(self, params) -> None:
+        self.params = params
+
+    def __enter__(self):
+        for p in self.params:
+            p.requires_grad_(False)
+
+    def __exit__(self, *exc):
+        for p in self.params:
+            p.requires_grad_(True)
+
+
 class LeanUpdate:
     """Mixin: SB3's TD3/DDPG ``train()`` with the same arithmetic and less work around it.
 
@@ -78,18 +104,12 @@ class LeanUpdate:
             self.critic.optimizer.step()
             # the actor's loss needs the critic's gradient with respect to the action only: its weights' gradients
             # would be thrown away by the next critic step's zero_grad(), so they are not computed
-            for p in critic_params:
-                p.requires_grad_(False)
-            actor_loss = -self.critic.q1_forward(d.observations, self.actor(d.observations)).mean()
-            self.actor.optimizer.zero_grad()
-            actor_loss.backward()
-            for p in critic_params:
-                p.requires_grad_(True)
+            with frozen(critic_params):
+                actor_loss = -self.critic.q1_forward(d.observations, self.actor(d.observations)).mean()
+                self.actor.optimizer.zero_grad()
+                actor_loss.backward()
             self.actor.optimizer.step()
-            with th.no_grad():
-                for params, targets in pairs:
-                    th._foreach_mul_(targets, 1 - tau)
-                    th._foreach_add_(targets, params, alpha=tau)
+            soft_update(pairs, tau)
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
 
 

@@ -82,6 +82,20 @@ def constant_library(tmp_path):
     return SkillLibrary.load(tmp_path / "lib")
 
 
+def run_cli(monkeypatch, capsys, *args):
+    """``gim ARGS`` in this process: (exit code, stdout, stderr)."""
+    from gim import cli
+
+    monkeypatch.setattr(sys, "argv", ["gim", *args])
+    code = 0
+    try:
+        cli.main()
+    except SystemExit as exc:
+        code = exc.code or 0
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
 GIM_CLI = (sys.executable, "-m", "gim.cli")  # the CLI as a subprocess, with this interpreter
 
 

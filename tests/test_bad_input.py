@@ -1,24 +1,12 @@
 """A user's mistake, anywhere in the CLI, is one line on stderr, exit code 2, and nothing half-written."""
 
 import json
-import sys
 
 import pytest
 
-from gim import cli
+from conftest import constant_library, run_cli
 
-from conftest import constant_library
-
-
-def run(monkeypatch, capsys, *args):
-    monkeypatch.setattr(sys, "argv", ["gim", *args])
-    code = 0
-    try:
-        cli.main()
-    except SystemExit as exc:
-        code = exc.code or 0
-    out = capsys.readouterr()
-    return code, out.out, out.err
+run = run_cli
 
 
 def _records(root, *, episodes_csv=None, summary=None):

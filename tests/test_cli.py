@@ -1,24 +1,14 @@
 """The ``gim`` command line: envs list/show, bad input, unbuilt commands."""
 
-import sys
-
 import pytest
 from PIL import Image
 
-from gim import cli
 from gim.config import compose
 from gim.errors import UserError
 
+from conftest import run_cli
 
-def run(monkeypatch, capsys, *args):
-    monkeypatch.setattr(sys, "argv", ["gim", *args])
-    code = 0
-    try:
-        cli.main()
-    except SystemExit as exc:
-        code = exc.code or 0
-    out = capsys.readouterr()
-    return code, out.out, out.err
+run = run_cli
 
 
 @pytest.mark.parametrize(

@@ -28,7 +28,7 @@ from stable_baselines3.common.torch_layers import create_mlp
 from stable_baselines3.td3.policies import TD3Policy
 from torch import nn
 
-from gim.ddpg import ActsFromTheStart
+from gim.ddpg import ActsFromTheStart, frozen, soft_update
 from gim.morl.methods.base import Method
 from gim.morl.replay import VectorRewardReplayBuffer
 
@@ -150,20 +150,14 @@ class TLODDPG(ActsFromTheStart, DDPG):
             self.critic.optimizer.zero_grad()
             critic_loss.backward()
             self.critic.optimizer.step()
-            for p in critic_params:
-                p.requires_grad_(False)
-            q = th.cat(self.critic(d.observations, self.actor(d.observations)), dim=1)
-            objective = th.clamp(q[:, self.primary], max=self.threshold) + self.c * q[:, secondary].sum(dim=1)
-            actor_loss = -objective.mean()
-            self.actor.optimizer.zero_grad()
-            actor_loss.backward()
-            for p in critic_params:
-                p.requires_grad_(True)
+            with frozen(critic_params):
+                q = th.cat(self.critic(d.observations, self.actor(d.observations)), dim=1)
+                objective = th.clamp(q[:, self.primary], max=self.threshold) + self.c * q[:, secondary].sum(dim=1)
+                actor_loss = -objective.mean()
+                self.actor.optimizer.zero_grad()
+                actor_loss.backward()
             self.actor.optimizer.step()
-            with th.no_grad():
-                for params, targets in pairs:
-                    th._foreach_mul_(targets, 1 - self.tau)
-                    th._foreach_add_(targets, params, alpha=self.tau)
+            soft_update(pairs, self.tau)
 
 
 class TLO(Method):
