@@ -143,7 +143,8 @@ def phase2_claims(df: pd.DataFrame, stats: dict, learnt: dict, paper: list[str],
     for scen in SCENARIOS:
         st = stats.get(("stationary", scen))
         missing = _missing(df, paper, scen, "stationary")
-        nl = lab(_not_learned(learnt, paper, scen, "stationary"))
+        # the claim is about OLS and TLO: they must have learned for their rank to mean something
+        nl = lab(_not_learned(learnt, ["ols", "tlo"], scen, "stationary"))
         nofloor = _no_floor(learnt, paper, scen, "stationary")
         if nofloor:
             missing = missing + ["floor runs missing"]

@@ -62,7 +62,8 @@ def median_reward_figure(df: pd.DataFrame, group: str, methods: list[str], prefs
             ax.errorbar(x, med.mean(axis=0), yerr=med.std(axis=0), fmt="o", capsize=3, label=labels[m])
         ax.set_xticks(np.arange(len(prefs)), [f"P{i + 1}" for i in range(len(prefs))])
         ax.set_title(f"{scen.upper()} ({group}): mean median reward per preference, std bars")
-        ax.legend(fontsize=8)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8)
     return _png(fig)
 
 
@@ -116,7 +117,8 @@ def training_curves_figure(curves: pd.DataFrame, group: str, methods: list[str],
         ax.set_title(f"{scen.upper()} ({group})")
         ax.set_xlabel("training episode")
         ax.set_ylabel("scalarised return (moving mean of 10)")
-        ax.legend(fontsize=7)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7)
     return _png(fig)
 
 
