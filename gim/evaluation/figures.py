@@ -100,7 +100,8 @@ def _smooth(values: np.ndarray, window: int) -> np.ndarray:
 
 
 def training_curves_figure(curves: pd.DataFrame, group: str, methods: list[str], labels: dict) -> bytes:
-    """Phase 2: each method's scalarised training return per episode (moving mean over 10), mean over seeds +- sd."""
+    """Phase 2: each method's training return per episode scalarised with the mean test preference (moving mean
+    over 10), mean over seeds +- sd."""
     plt = _plt()
     fig, axes = plt.subplots(1, len(SCENARIOS), figsize=(13, 3.4), squeeze=False)
     for ax, scen in zip(axes[0], SCENARIOS, strict=True):
@@ -116,7 +117,7 @@ def training_curves_figure(curves: pd.DataFrame, group: str, methods: list[str],
             _band(ax, table.columns.values, smooth, COLOURS[k % len(COLOURS)], f"{labels[m]} ({len(table)} seeds)")
         ax.set_title(f"{scen.upper()} ({group})")
         ax.set_xlabel("training episode")
-        ax.set_ylabel("scalarised return (moving mean of 10)")
+        ax.set_ylabel("return at the mean test preference (moving mean of 10)", fontsize=8)
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7)
     return _png(fig)

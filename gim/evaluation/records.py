@@ -97,6 +97,14 @@ def load_records(runs: Path) -> Records:
         ep = _read_csv(f.parent / "episodes.csv", ("phase", "scalarised"))
         if ep is not None:
             t = ep[ep.phase == "train"].reset_index(drop=True)
+            # one scalarisation for every method (each trains at preferences of its own choosing): the mean of
+            # the run's test preferences, so that the curves can be compared
+            w = np.mean(np.asarray(data.get("test_preferences") or [[0.5, 0.5]], dtype=float), axis=0)
+            cols = [f"return{i + 1}" for i in range(len(w))]
+            if len(t) and all(c in t for c in cols):
+                ret = t[cols].to_numpy(dtype=float) @ w
+            elif len(t):
+                ret = t.scalarised.to_numpy(dtype=float)
             if len(t):
                 train.append(
                     pd.DataFrame(
@@ -106,7 +114,7 @@ def load_records(runs: Path) -> Records:
                             "group": data["group"],
                             "seed": int(data["seed"]),
                             "episode": np.arange(len(t)),
-                            "ret": t.scalarised.values,
+                            "ret": ret,
                         }
                     )
                 )

@@ -297,8 +297,9 @@ def build_report(
             if not curves.empty and not curves[curves.group == group].empty:
                 figs[f"train_{group}"] = figures.training_curves_figure(curves, group, shown, LABEL)
                 md += [
-                    "Scalarised training return per episode (moving mean of 10; mean over seeds, band: one "
-                    "standard deviation): has the budget been long enough?",
+                    "Training return per episode, scalarised for every method with the mean of the test "
+                    "preferences (each method trains at preferences of its own choosing), moving mean of 10; "
+                    "mean over seeds, band: one standard deviation.  Has the budget been long enough?",
                     "",
                     f"![training curves](figures/train_{group}.png)",
                     "",
