@@ -107,7 +107,7 @@ def test_learned_needs_both_floors_and_falls_back_to_80_percent_of_seeds():
     assert learned(ours, floors)[0] is False
     five = {s: 10.0 + s for s in range(5)}  # 5 pairs: the floor test is untestable, 80 % of seeds decides
     ok, why = learned(five, {"random_actions": {0: 11.0, 1: 0.0, 2: 0.0, 3: 0.0, 4: 0.0}})
-    assert ok is True and "80%" in why
+    assert ok is True and "80 %" in why
     ok, _ = learned(five, {"random_actions": {0: 11.0, 1: 12.0, 2: 0.0, 3: 0.0, 4: 0.0}})
     assert ok is False
     assert learned(ours, {})[0] is None

@@ -57,7 +57,11 @@ def learned(ours: dict[int, float], floors: dict[str, dict[int, float]]) -> tupl
         return ok, f"Holm p {worst:.3f} against the floors"
     shares = [r["wins"] / r["n_pairs"] if r["n_pairs"] else 0.0 for r in rows]
     ok = all(s >= LEARNED_SHARE for s in shares)
-    return ok, f"ahead of the floors on {min(shares):.0%} of seeds or more (floor test untestable)"
+    worst = min(shares)
+    return ok, (
+        f"ahead of the weaker floor on {worst:.0%} of the seeds ({'at least' if ok else 'under'} 80 %; "
+        "the floor test cannot reach p < 0.05)"
+    )
 
 
 def reward_range(method_means: dict[str, float], floor_means: dict[str, float]) -> float:
