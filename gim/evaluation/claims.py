@@ -181,7 +181,7 @@ def phase2_claims(df: pd.DataFrame, stats: dict, learnt: dict, paper: list[str],
             rows = list(st[col].values()) if st else []
             v = significance_verdict(rows, missing, nl)
             pcts = [r["pct"] for r in rows if np.isfinite(r["pct"])]
-            why = sorted({r["pct_why"] for r in rows if not np.isfinite(r["pct"])})
+            why = sorted({r["pct_why"] for r in rows if not np.isfinite(r["pct"])}) or ["runs missing"]
             gain = float(np.mean(pcts)) if pcts and len(pcts) == len(rows) else float("nan")
             if col == "hv":
                 hv_pcts.append(gain)
