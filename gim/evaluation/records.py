@@ -101,11 +101,9 @@ def load_records(runs: Path) -> Records:
             # the run's test preferences, so that the curves can be compared
             w = np.mean(np.asarray(data.get("test_preferences") or [[0.5, 0.5]], dtype=float), axis=0)
             cols = [f"return{i + 1}" for i in range(len(w))]
-            if len(t) and all(c in t for c in cols):
-                ret = t[cols].to_numpy(dtype=float) @ w
-            elif len(t):
-                ret = t.scalarised.to_numpy(dtype=float)
             if len(t):
+                vector = all(c in t for c in cols)
+                ret = t[cols].to_numpy(dtype=float) @ w if vector else t.scalarised.to_numpy(dtype=float)
                 train.append(
                     pd.DataFrame(
                         {

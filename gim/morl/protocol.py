@@ -102,12 +102,7 @@ def check_budget(cfg: DictConfig) -> None:
     """Refuse a protocol whose training blocks cannot serve every method's inner schedule (one line)."""
     from gim.morl.explorer import candidate_preferences
 
-    p = cfg.protocol
-    for key in ("train_episodes", "test_episodes", "episodes_per_preference"):
-        if int(p[key]) < 1:
-            raise UserError(f"protocol.{key} must be at least 1 (got {p[key]})")
-    if int(p.eval_episodes) < 1:
-        raise UserError(f"protocol.eval_episodes must be at least 1 (got {p.eval_episodes})")
+    p = cfg.protocol  # its counts are at least 1: gim.config.check_values refused the rest at composition
     step = float(p.preference_step)
     if not 0 < step <= 1:
         raise UserError(f"protocol.preference_step must be in (0, 1] (got {step:g})")

@@ -13,6 +13,7 @@ import gymnasium as gym
 import numpy as np
 from omegaconf import DictConfig
 
+from gim.runs import stream_seed
 from gim.skills.library import SkillLibrary
 
 EPISODE_STREAM = 0x65706973  # separates the protocol episodes' reset seeds from other streams
@@ -56,8 +57,6 @@ class EpisodeRecorder(gym.Wrapper):
         self._len = 0
 
     def reset(self, **kwargs):
-        from gim.runs import stream_seed
-
         self._ret, self._len = None, 0  # an unfinished episode is dropped
         if self._bookkeeping:
             self.unwrapped.layout_episode = max(self.episode - 1, 0)
