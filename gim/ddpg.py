@@ -113,12 +113,57 @@ class LeanUpdate:
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
 
 
-class SkillDDPG(LeanUpdate, DDPG):
-    """Phase 1's DDPG per skill: SB3's, with the lean update."""
+class LeanActing:
+    """Mixin: SB3's ``_sample_action`` (policy action, scaled, OU noise added, clipped) without the work around
+    ``predict()`` that has no effect here.
+
+    Per control step SB3's ``predict()`` walks every module to set eval mode (a no-op after the first step
+    past an update: these MLPs have no dropout or batch norm, so the mode changes no number), checks for a
+    Gym/VecEnv mix-up and copies the observation.  This path sets eval mode only when the policy is in
+    training mode, and otherwise runs the same operations in the same order: ``np.array`` + reshape,
+    ``policy._predict`` under ``no_grad``, ``unscale_action`` (tanh-squashed policies) or the clip,
+    ``scale_action``, the noise and the clip to [-1, 1], ``unscale_action``; ``tests/test_speed.py`` checks
+    that a seeded run's actions and parameters are bit-identical to SB3's.  Off (``compute.lean_update=false``),
+    in the warm-up of uniform actions, for gSDE and for non-Box spaces it is SB3's own code.
+    """
+
+    def _sample_action(self, learning_starts, action_noise=None, n_envs=1):
+        from gymnasium import spaces
+
+        if (
+            not getattr(self, "lean_update", True)
+            or self.num_timesteps < learning_starts
+            or self.use_sde
+            or not isinstance(self.action_space, spaces.Box)
+            or type(self.observation_space) is not spaces.Box
+            or len(self.observation_space.shape) != 1
+        ):
+            return super()._sample_action(learning_starts, action_noise, n_envs)
+        import torch as th
+
+        policy = self.policy
+        if policy.training:
+            policy.set_training_mode(False)
+        obs = np.array(self._last_obs).reshape((-1, *self.observation_space.shape))
+        with th.no_grad():
+            actions = policy._predict(th.as_tensor(obs, device=policy.device), deterministic=False)
+        actions = actions.cpu().numpy().reshape((-1, *self.action_space.shape))
+        if policy.squash_output:
+            actions = policy.unscale_action(actions)
+        else:
+            actions = np.clip(actions, self.action_space.low, self.action_space.high)
+        scaled_action = policy.scale_action(actions)
+        if action_noise is not None:
+            scaled_action = np.clip(scaled_action + action_noise(), -1, 1)
+        return policy.unscale_action(scaled_action), scaled_action
 
 
-class PolicyDDPG(LeanUpdate, ActsFromTheStart, DDPG):
-    """SB3's DDPG acting with its policy from the first step (IM-MORL, OLS), with the lean update."""
+class SkillDDPG(LeanUpdate, LeanActing, DDPG):
+    """Phase 1's DDPG per skill: SB3's, with the lean update and lean acting."""
+
+
+class PolicyDDPG(LeanUpdate, ActsFromTheStart, LeanActing, DDPG):
+    """SB3's DDPG acting with its policy from the first step (IM-MORL, OLS), with the lean update and acting."""
 
 
 def prepare_replay(model, relabel: bool, learning_starts: int) -> None:

@@ -10,7 +10,7 @@ import torch
 from stable_baselines3 import DDPG
 
 from gim.config import compose
-from gim.ddpg import LeanUpdate, configure_torch, make_ddpg, quiet_logger, resolve_device
+from gim.ddpg import ActsFromTheStart, LeanActing, LeanUpdate, configure_torch, make_ddpg, quiet_logger, resolve_device
 from gim.errors import UserError
 
 
@@ -20,15 +20,40 @@ class LeanDDPG(LeanUpdate, DDPG):
         return super().train(gradient_steps, batch_size)
 
 
-def _learn(cls, fused=False, steps=400):
+def _learn(cls, fused=False, steps=400, **extra):
     env = gym.make("Pendulum-v1")
     kwargs = {"net_arch": [32, 32]}
     if fused:
         kwargs["optimizer_kwargs"] = {"fused": True}
-    model = cls("MlpPolicy", env, learning_starts=100, batch_size=32, seed=3, device="cpu", policy_kwargs=kwargs)
+    model = cls("MlpPolicy", env, learning_starts=100, batch_size=32, seed=3, device="cpu", policy_kwargs=kwargs, **extra)
     model.set_logger(quiet_logger())
     model.learn(steps)
     return {k: v.clone() for k, v in model.policy.state_dict().items()}
+
+
+class Acting(ActsFromTheStart, DDPG):
+    """SB3's acting from the first step: the baseline of the lean acting path."""
+
+
+class LeanActingDDPG(LeanUpdate, ActsFromTheStart, LeanActing, DDPG):
+    """What IM-MORL, OLS and HDDPG are built from."""
+
+    def predict(self, *args, **kwargs):
+        raise AssertionError("SB3's predict() ran: the lean acting path was not taken")
+
+
+def test_the_lean_acting_path_gives_sb3s_actions_and_parameters_bit_for_bit():
+    """Pendulum's actions lie in [-2, 2], so the scaling and the OU noise (dt 1: large) are on the path; an update
+    every 2 steps toggles the training mode between actions, as phase 2's learners do."""
+    from stable_baselines3.common.noise import OrnsteinUhlenbeckActionNoise
+
+    def noise():
+        return OrnsteinUhlenbeckActionNoise(np.zeros(1), 0.3 * np.ones(1), theta=0.15, dt=1.0)
+
+    sb3 = _learn(Acting, steps=300, action_noise=noise(), train_freq=2)
+    lean = _learn(LeanActingDDPG, steps=300, action_noise=noise(), train_freq=2)
+    for k in sb3:
+        assert torch.equal(sb3[k], lean[k]), k
 
 
 def test_the_lean_update_gives_sb3s_parameters_bit_for_bit():

@@ -18,7 +18,7 @@ import gymnasium as gym
 import numpy as np
 from stable_baselines3 import DDPG
 
-from gim.ddpg import ActsFromTheStart, LeanUpdate
+from gim.ddpg import ActsFromTheStart, LeanActing, LeanUpdate
 from gim.envs.wrappers import scalarise
 from gim.skills.library import SkillLibrary
 
@@ -75,7 +75,7 @@ class SkillExecution(gym.Wrapper):
         return obs, total, terminated, truncated, info
 
 
-class HDDPG(LeanUpdate, ActsFromTheStart, DDPG):
+class HDDPG(LeanUpdate, ActsFromTheStart, LeanActing, DDPG):
     """Algorithm 2: DDPG over the skill library (pass the plain scenario env and the library).
 
     ``gamma`` is the per-control-step discount; the critic's bootstrap uses

@@ -28,7 +28,7 @@ from stable_baselines3.common.torch_layers import create_mlp
 from stable_baselines3.td3.policies import TD3Policy
 from torch import nn
 
-from gim.ddpg import ActsFromTheStart, frozen, soft_update
+from gim.ddpg import ActsFromTheStart, LeanActing, frozen, soft_update
 from gim.morl.methods.base import Method
 from gim.morl.replay import VectorRewardReplayBuffer
 
@@ -113,7 +113,7 @@ class TLOPolicy(TD3Policy):
         return VectorCritic(**kwargs, n_objectives=self.n_objectives).to(self.device)
 
 
-class TLODDPG(ActsFromTheStart, DDPG):
+class TLODDPG(ActsFromTheStart, LeanActing, DDPG):
     """DDPG with a vector critic (one network, one output per objective) and the TLO actor objective."""
 
     policy_aliases = {"MlpPolicy": TLOPolicy}
