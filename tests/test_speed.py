@@ -25,7 +25,9 @@ def _learn(cls, fused=False, steps=400, **extra):
     kwargs = {"net_arch": [32, 32]}
     if fused:
         kwargs["optimizer_kwargs"] = {"fused": True}
-    model = cls("MlpPolicy", env, learning_starts=100, batch_size=32, seed=3, device="cpu", policy_kwargs=kwargs, **extra)
+    model = cls(
+        "MlpPolicy", env, learning_starts=100, batch_size=32, seed=3, device="cpu", policy_kwargs=kwargs, **extra
+    )
     model.set_logger(quiet_logger())
     model.learn(steps)
     return {k: v.clone() for k, v in model.policy.state_dict().items()}
