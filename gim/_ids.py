@@ -1,11 +1,13 @@
-"""The Gymnasium ids of the gim envs (scenario name -> (id, entry point)); imports nothing."""
+"""The Gymnasium ids of the gim envs, from the scenario registry; imports no env."""
 
-ENV_IDS: dict[str, tuple[str, str]] = {
-    "arena": ("gim/Arena-v0", "gim.envs.scenarios.static_arena:ArenaEnv"),
-    "sar": ("gim/SearchRescue-v0", "gim.envs.scenarios.search_rescue:SearchRescueEnv"),
-    "ts": ("gim/TreasureSearch-v0", "gim.envs.scenarios.treasure_search:TreasureSearchEnv"),
-    "rg": ("gim/ResourceGathering-v0", "gim.envs.scenarios.resource_gathering:ResourceGatheringEnv"),
-}
+ENTRY_POINT = "gim.envs.robot_env:RobotEnv"
+
+
+def env_ids() -> dict[str, str]:
+    """Scenario name -> Gymnasium id, for every registered scenario (``conf/scenario/*.yaml``)."""
+    from gim.envs.scenarios.registry import env_ids as ids
+
+    return ids()
 
 
 def vector_env(env_id: str, num_envs: int = 1, asynchronous: bool = False, **kwargs):
@@ -25,11 +27,17 @@ def vector_env(env_id: str, num_envs: int = 1, asynchronous: bool = False, **kwa
 
 
 def register_envs() -> None:
-    """Register every gim env id with Gymnasium (idempotent)."""
+    """Register every registered scenario's env id with Gymnasium (idempotent; call it again after adding a
+    scenario to the registry)."""
     import functools
 
     import gymnasium as gym
 
-    for env_id, entry in ENV_IDS.values():
-        if env_id not in gym.registry:
-            gym.register(id=env_id, entry_point=entry, vector_entry_point=functools.partial(vector_env, env_id))
+    for name, env_id in env_ids().items():
+        if env_id and env_id not in gym.registry:
+            gym.register(
+                id=env_id,
+                entry_point=ENTRY_POINT,
+                kwargs={"scenario": name},
+                vector_entry_point=functools.partial(vector_env, env_id),
+            )

@@ -34,9 +34,9 @@ def envs_list() -> None:
     """Print every registered env id with its observation, action and reward spaces."""
     import gymnasium as gym
 
-    from gim.envs import ENV_IDS
+    from gim.envs import env_ids
 
-    for name, (env_id, _) in ENV_IDS.items():
+    for name, env_id in env_ids().items():
         env = gym.make(env_id, disable_env_checker=True)
         u = env.unwrapped
         objectives = ", ".join(u.scenario.objectives) or "none"
@@ -188,7 +188,9 @@ def report(
     if not methods:
         raise UserError("--compare is empty; name methods like ols,tlo,im-morl")
     cfg = compose(list(overrides or []))
-    references = {s: list(compose([f"scenario={s}"]).scenario.hv_reference) for s in ("sar", "ts", "rg")}
+    from gim.envs.scenarios import scenarios
+
+    references = {s: list(compose([f"scenario={s}"]).scenario.hv_reference) for s in scenarios()}
     expected = None
     if seeds:
         try:

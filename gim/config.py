@@ -79,48 +79,10 @@ class ScenarioConfig:
     """Base of every scenario's parameters; ``name`` is the group option."""
 
     name: str = MISSING
+    target: str = ""  # the Scenario subclass, "module:Class" (the registry: conf/scenario/*.yaml)
     tlo_objective: int = 0  # TLO: index of the thresholded (primary) objective
     tlo_thresholds: list[float] = field(default_factory=list)  # TLO: the threshold grid (episode return)
     hv_reference: list[float] = field(default_factory=list)  # hypervolume reference point (per objective)
-
-
-@dataclass
-class ArenaScenarioConfig(ScenarioConfig):
-    name: str = "arena"
-
-
-@dataclass
-class SearchRescueConfig(ScenarioConfig):
-    name: str = "sar"
-    victims: int = 4
-    fires: int = 4
-    victim_reward: float = 3.0
-    fire_penalty: float = -5.0
-    death_probability: float = 0.002  # xi, per victim per step
-    detect_radius: float = 0.5  # a victim is detected when the robot is this close
-    fire_half_size: float = 0.3  # a fire zone is a square of this half side
-
-
-@dataclass
-class TreasureSearchConfig(ScenarioConfig):
-    name: str = "ts"
-    treasure_values: list[float] = field(
-        default_factory=lambda: [0.7, 8.2, 11.5, 14.0, 15.1, 16.1, 19.6, 20.3, 22.4, 23.7]
-    )
-    time_penalty: float = -1.0
-    reach_radius: float = 0.4
-
-
-@dataclass
-class ResourceGatheringConfig(ScenarioConfig):
-    name: str = "rg"
-    gold: int = 2
-    gems: int = 2
-    enemies: int = 2
-    attack_probability: float = 0.1
-    enemy_radius: float = 0.8  # the enemy's area
-    pickup_radius: float = 0.35
-    home_radius: float = 0.5
 
 
 @dataclass
@@ -319,14 +281,6 @@ class GimConfig:
     experiment: str = "gim-morl"  # MLflow experiment name
 
 
-SCENARIO_SCHEMAS: dict[str, type[ScenarioConfig]] = {
-    "arena": ArenaScenarioConfig,
-    "sar": SearchRescueConfig,
-    "ts": TreasureSearchConfig,
-    "rg": ResourceGatheringConfig,
-}
-
-
 @dataclass
 class OLSConfig(MethodConfig):
     """Optimistic linear support with a DDPG per corner weight."""
@@ -362,6 +316,13 @@ METHOD_SCHEMAS: dict[str, type[MethodConfig]] = {
 }
 
 
+def scenario_schemas() -> dict[str, type[ScenarioConfig]]:
+    """Each registered scenario's config schema (its class's ``config_cls``), by name."""
+    from gim.envs.scenarios.registry import registry, scenario_class
+
+    return {name: scenario_class(name).config_cls for name in registry()}
+
+
 def register_configs() -> None:
     """Put the schema into Hydra's ConfigStore (idempotent)."""
     from hydra.core.config_store import ConfigStore
@@ -369,7 +330,8 @@ def register_configs() -> None:
     cs = ConfigStore.instance()
     cs.store(name="gim_schema", node=GimConfig)
     cs.store(group="method", name="method_schema", node=MethodConfig)  # a method with no parameters of its own
-    for name, schema in SCENARIO_SCHEMAS.items():
+    cs.store(group="scenario", name="scenario_schema", node=ScenarioConfig)  # a scenario without parameters
+    for name, schema in scenario_schemas().items():
         cs.store(group="scenario", name=f"{name}_schema", node=schema)
     for name, schema in METHOD_SCHEMAS.items():
         cs.store(group="method", name=f"{name}_schema", node=schema)
@@ -420,7 +382,7 @@ def _explain(exc: Exception, overrides: list[str]) -> str:
     if m:
         key = m.group(1)
         known = _known_keys(OmegaConf.structured(GimConfig)) + ["scenario", "sampler", "method"]
-        for schema in SCENARIO_SCHEMAS.values():
+        for schema in scenario_schemas().values():
             known += _known_keys(OmegaConf.structured(schema), "scenario.")
         for schema in (GimeSamplerConfig, RandomSamplerConfig):
             known += _known_keys(OmegaConf.structured(schema), "sampler.")

@@ -20,10 +20,9 @@ from pathlib import Path
 from omegaconf import DictConfig
 
 from gim.config import compose
+from gim.envs.scenarios import scenarios
 from gim.launch import run_sweep
 from gim.morl.methods import methods
-
-SCENARIOS = ("ts", "sar", "rg")  # the sweep's order: a partial run has whole (scenario, group) blocks
 
 
 def finished_runs(runs_dir: str | Path, kinds: tuple[str, ...], seeds: int, marker: str) -> int:
@@ -49,7 +48,7 @@ def morl_job(cfg: DictConfig) -> dict:
     out = run_protocol(cfg, progress=False)
     names = methods()
     n = finished_runs(Path(cfg.runs_dir) / "morl", names, int(cfg.budget.seeds), "summary.json")
-    total = len(names) * len(SCENARIOS) * 2 * int(cfg.budget.seeds)
+    total = len(names) * len(scenarios()) * 2 * int(cfg.budget.seeds)
     print(f"[reproduce] phase 2: {n} of {total} method runs finished", file=sys.stderr)
     return out
 
@@ -63,7 +62,7 @@ def reproduce(overrides: list[str], launcher: str = "joblib") -> None:
     names = methods()
     print(
         f"[reproduce] budget {cfg.budget.name}: {n} seeds; phase 1 = {2 * n} runs, "
-        f"phase 2 = {len(names) * len(SCENARIOS) * 2 * n} runs ({', '.join(names)})",
+        f"phase 2 = {len(names) * len(scenarios()) * 2 * n} runs ({', '.join(names)}) on {', '.join(scenarios())}",
         file=sys.stderr,
     )
     run_sweep(skills_job, [*common, f"seed={seeds}", "sampler=gime,random"], "reproduce-skills")
@@ -73,7 +72,7 @@ def reproduce(overrides: list[str], launcher: str = "joblib") -> None:
         morl_job,
         [
             *common,
-            f"scenario={','.join(SCENARIOS)}",
+            f"scenario={','.join(scenarios())}",  # a partial run has whole (scenario, group) blocks
             "stationary=true,false",
             f"method={','.join(names)}",
             f"seed={seeds}",

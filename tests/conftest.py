@@ -1,11 +1,18 @@
 import os
 import subprocess
 import sys
+from functools import partial
 
 import numpy as np
 import pytest
 
-from gim.envs.scenarios import ArenaEnv, ResourceGatheringEnv, SearchRescueEnv, TreasureSearchEnv
+from gim.envs.robot_env import RobotEnv
+
+#: the env of each scenario (one RobotEnv class composed with a registered scenario)
+ArenaEnv = partial(RobotEnv, "arena")
+SearchRescueEnv = partial(RobotEnv, "sar")
+TreasureSearchEnv = partial(RobotEnv, "ts")
+ResourceGatheringEnv = partial(RobotEnv, "rg")
 
 FAR_CORNERS = [
     (2.6, 2.6),

@@ -3,10 +3,9 @@
 import numpy as np
 
 from gim.envs.robot import decode_action, wheel_target_velocities
-from gim.envs.scenarios import ArenaEnv, TreasureSearchEnv
 from gim.envs.sensors import SENSOR_ANGLES_DEG, sensor_layout
 
-from conftest import FORWARD, drive
+from conftest import FORWARD, ArenaEnv, TreasureSearchEnv, drive
 
 
 def test_decode_action_follows_the_four_controls():

@@ -6,15 +6,16 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import gim.envs  # noqa: F401  (registers the ids)
-from gim.envs import ENV_IDS
+from gim.envs import env_ids
 from gim.envs.camera import class_grey
-from gim.envs.scenarios import SearchRescueEnv
 from gim.envs.sim import NO_CLASS, OBJECT_CLASSES
 from gim.envs.wrappers import LinearScalarisation, scalarise
 
+from conftest import SearchRescueEnv
+
 
 @pytest.mark.filterwarnings("ignore:.*different from the unwrapped")
-@pytest.mark.parametrize("env_id", [v[0] for v in ENV_IDS.values()])
+@pytest.mark.parametrize("env_id", list(env_ids().values()))
 def test_check_env_passes_on_every_id(env_id):
     env = gym.make(env_id, layout_seed=1, disable_env_checker=True)
     n = env.unwrapped.reward_space.shape[0]
@@ -29,7 +30,7 @@ def test_check_env_passes_on_every_id(env_id):
 
 def test_every_env_has_the_same_observation_and_action_space():
     spaces = set()
-    for env_id, _ in ENV_IDS.values():
+    for env_id in env_ids().values():
         env = gym.make(env_id, disable_env_checker=True)
         spaces.add((env.observation_space.shape, env.action_space.shape))
         env.close()

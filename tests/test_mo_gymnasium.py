@@ -16,9 +16,9 @@ from mo_gymnasium.wrappers import (
 )
 
 import gim  # noqa: F401  (registers the ids)
-from gim.envs import ENV_IDS
+from gim.envs import env_ids
 
-SCENARIO_IDS = [ENV_IDS[s][0] for s in ("sar", "ts", "rg")]
+SCENARIO_IDS = [env_ids()[s] for s in ("sar", "ts", "rg")]
 
 
 def _py(code: str) -> str:
@@ -35,7 +35,7 @@ def test_import_gim_registers_the_ids_before_or_after_gymnasium_and_the_cli_stay
     assert _py("import sys, gim.cli; print('gymnasium' in sys.modules, 'torch' in sys.modules)") == "False False"
 
 
-@pytest.mark.parametrize("env_id", [v[0] for v in ENV_IDS.values()])
+@pytest.mark.parametrize("env_id", list(env_ids().values()))
 def test_every_env_has_reward_dim_and_mo_gymnasium_makes_it(env_id):
     env = mo_gym.make(env_id, disable_env_checker=True)
     u = env.unwrapped

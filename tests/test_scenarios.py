@@ -6,10 +6,9 @@ import numpy as np
 import pytest
 
 from gim.envs.nonstationary import n_moved
-from gim.envs.scenarios import ResourceGatheringEnv, SearchRescueEnv, TreasureSearchEnv
 from gim.envs.scenarios.resource_gathering import HOME_POSE
 
-from conftest import FORWARD, clear_objects, drive
+from conftest import FORWARD, ResourceGatheringEnv, SearchRescueEnv, TreasureSearchEnv, clear_objects, drive
 
 STOP = [-1.0, -1.0, 1.0, 1.0]
 

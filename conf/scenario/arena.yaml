@@ -3,3 +3,4 @@ defaults:
   - _self_
 
 name: arena
+target: gim.envs.scenarios.static_arena:StaticArena   # the Scenario class (its id, objectives, drawing)

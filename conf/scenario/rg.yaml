@@ -3,6 +3,7 @@ defaults:
   - _self_
 
 name: rg
+target: gim.envs.scenarios.resource_gathering:ResourceGathering   # the Scenario class (its id, objectives, drawing)
 gold: 2
 gems: 2
 enemies: 2

@@ -3,6 +3,7 @@ defaults:
   - _self_
 
 name: sar
+target: gim.envs.scenarios.search_rescue:SearchRescue   # the Scenario class (its id, objectives, drawing)
 victims: 4
 fires: 4
 death_probability: 0.002   # xi, per victim per step (DESIGN.md 4)

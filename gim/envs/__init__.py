@@ -1,17 +1,17 @@
-"""PyBullet robot envs: the static arena and three multi-objective scenarios.
+"""PyBullet robot envs: one env class composed with a scenario (the static arena and three multi-objective ones).
 
-Importing this package registers the Gymnasium ids ``gim/Arena-v0``,
-``gim/SearchRescue-v0``, ``gim/TreasureSearch-v0`` and
-``gim/ResourceGathering-v0``.
+Importing this package registers the Gymnasium id of every registered scenario
+(``gim/Arena-v0``, ``gim/SearchRescue-v0``, ``gim/TreasureSearch-v0``,
+``gim/ResourceGathering-v0``, and any of your own: ``gim.envs.scenarios.registry``).
 """
 
 from __future__ import annotations
 
-from gim._ids import ENV_IDS, register_envs
+from gim._ids import env_ids, register_envs
 
 register_envs()
 
-__all__ = ["ENV_IDS", "make_env", "register_envs"]
+__all__ = ["env_ids", "make_env", "register_envs"]
 
 
 def make_env(cfg, **kwargs):
@@ -21,21 +21,11 @@ def make_env(cfg, **kwargs):
     """
     from omegaconf import OmegaConf
 
-    from gim.config import SCENARIO_SCHEMAS
-    from gim.envs.scenarios import ArenaEnv, ResourceGatheringEnv, SearchRescueEnv, TreasureSearchEnv
+    from gim.envs.robot_env import RobotEnv
+    from gim.envs.scenarios.registry import scenario_class
 
-    classes = {
-        "arena": ArenaEnv,
-        "sar": SearchRescueEnv,
-        "ts": TreasureSearchEnv,
-        "rg": ResourceGatheringEnv,
-    }
-    name = cfg.scenario.name
-    if name not in SCENARIO_SCHEMAS:
-        from gim.errors import UserError
-
-        raise UserError(f"unknown scenario '{name}'; valid choices: {', '.join(sorted(classes))}")
-    return classes[name](
+    return RobotEnv(
+        scenario_class(cfg.scenario.name),
         layout_seed=int(cfg.seed),
         non_stationary=not bool(cfg.stationary),
         env_config=OmegaConf.to_object(cfg.env),

@@ -19,7 +19,7 @@ def _figure(env: RobotEnv):
     from matplotlib.patches import Circle, Polygon, Rectangle
 
     from gim.envs.robot import BODY_LENGTH, BODY_WIDTH
-    from gim.envs.robot_env import CLASS_RGBA
+    from gim.envs.sim import CLASS_RGBA
 
     fig, ax = plt.subplots(figsize=(6, 6), dpi=100)
     h = env.cfg.arena.size / 2.0
@@ -31,17 +31,14 @@ def _figure(env: RobotEnv):
         (cx, cy), (hx, hy) = b.center, b.half_extents
         ax.add_patch(Rectangle((cx - hx, cy - hy), 2 * hx, 2 * hy, color=CLASS_RGBA[b.object_class]))
     s = env.cfg.arena.object_half_size
-    sc = env.scenario_cfg
     for o in env.objects:
         x, y = o.xy
         alpha = 1.0 if o.present else 0.25
-        if o.kind == "fire":
-            f = sc.fire_half_size
-            ax.add_patch(Rectangle((x - f, y - f), 2 * f, 2 * f, color="red", alpha=0.2))
-        if o.kind == "enemy":
-            ax.add_patch(Circle((x, y), sc.enemy_radius, color="purple", alpha=0.12))
-        if o.kind == "home":
-            ax.add_patch(Circle((x, y), sc.home_radius, color="green", alpha=0.15))
+        for z in env.scenario.zones(o):
+            if z.shape == "circle":
+                ax.add_patch(Circle((x, y), z.size, color=z.rgba))
+            else:
+                ax.add_patch(Rectangle((x - z.size, y - z.size), 2 * z.size, 2 * z.size, color=z.rgba))
         ax.add_patch(Rectangle((x - s, y - s), 2 * s, 2 * s, color=CLASS_RGBA[o.kind], alpha=alpha))
         label = f"{o.value:g}" if o.kind == "treasure" else o.kind
         ax.annotate(label, (x, y + s + 0.05), ha="center", fontsize=7)
@@ -59,7 +56,7 @@ def _figure(env: RobotEnv):
     for p0, p1 in zip(start, hit, strict=True):
         ax.plot([p0[0], p1[0]], [p0[1], p1[1]], color="#28c", lw=0.8, zorder=2)
     ax.arrow(x, y, 0.35 * c, 0.35 * si, width=0.02, color="white", zorder=4)
-    ax.set_title(f"{type(env).__name__}  layout_seed={env.layout_seed}")
+    ax.set_title(f"{env.scenario.label or env.scenario.name}  layout_seed={env.layout_seed}")
     return fig
 
 

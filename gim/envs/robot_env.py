@@ -23,25 +23,12 @@ from gim.envs.nonstationary import layout_after_moves, moves_before
 from gim.envs.robot import Robot
 from gim.envs.scenarios.base import Scenario, SceneObject
 from gim.envs.sensors import N_SENSORS, ProximitySensors
-from gim.envs.sim import Box, Simulation
+from gim.envs.sim import CLASS_RGBA, Box, Simulation
 
 LAYOUT_STREAM = 0x6C61796F  # separates the layout's random stream from others
 HIDDEN_Z = -10.0  # where absent objects wait, out of every ray's way
 PLACE_MARGIN = 0.45  # free space around a placed object's centre
 PLACE_SEPARATION = 0.8  # distance between objects' centres
-
-CLASS_RGBA: dict[str, tuple[float, float, float, float]] = {
-    "wall": (0.6, 0.6, 0.6, 1),
-    "obstacle": (0.45, 0.35, 0.25, 1),
-    "victim": (0.95, 0.8, 0.6, 1),
-    "fire": (0.9, 0.1, 0.1, 1),
-    "treasure": (0.2, 0.7, 0.3, 1),
-    "gold": (0.95, 0.8, 0.1, 1),
-    "gem": (0.2, 0.4, 0.95, 1),
-    "enemy": (0.3, 0.1, 0.4, 1),
-    "home": (0.1, 0.5, 0.1, 1),
-}
-
 
 def layout_hash(positions: np.ndarray) -> str:
     """A short fingerprint of the objects' positions (to 1 mm): equal layouts, equal hashes."""
@@ -64,14 +51,19 @@ def as_config(cls: type, value: Any) -> Any:
 
 
 class RobotEnv(gym.Env):
-    """Base of every gim env; subclasses set ``scenario_cls`` and ``config_cls``."""
+    """The gim env: the arena, the robot, its sensors and camera, composed with one scenario.
+
+    ``scenario`` is a registered name (``"ts"``; ``gim.envs.scenarios.registry``) or a
+    :class:`~gim.envs.scenarios.base.Scenario` subclass; the Gymnasium ids pass the name
+    (``gym.make("gim/TreasureSearch-v0")`` is ``RobotEnv(scenario="ts")``).  The scenario
+    class's docstring documents the env (``env.unwrapped.__doc__``).
+    """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
-    scenario_cls: type[Scenario]
-    config_cls: type[ScenarioConfig]
 
     def __init__(
         self,
+        scenario: str | type[Scenario] = "arena",
         layout_seed: int = 0,
         non_stationary: bool = False,
         env_config: EnvConfig | dict | None = None,
@@ -86,9 +78,15 @@ class RobotEnv(gym.Env):
             cfg.camera.backend = camera_backend
         if obs_format is not None:
             cfg.camera.format = obs_format
-        scfg = as_config(self.config_cls, scenario_config)
+        if isinstance(scenario, str):
+            from gim.envs.scenarios.registry import scenario_class
+
+            scenario = scenario_class(scenario)
+        self.scenario_cls = scenario
+        self.__doc__ = scenario.__doc__
+        scfg = as_config(scenario.config_cls, scenario_config)
         if scenario_params:
-            scfg = as_config(self.config_cls, {**dataclasses.asdict(scfg), **scenario_params})
+            scfg = as_config(scenario.config_cls, {**dataclasses.asdict(scfg), **scenario_params})
         self.cfg, self.scenario_cfg = cfg, scfg
         self.layout_seed = int(layout_seed)
         self.non_stationary = bool(non_stationary)

@@ -60,6 +60,18 @@ OBJECT_CLASSES: tuple[str, ...] = (
     "enemy",
     "home",
 )
+#: How each object class is drawn, in the simulation and the pictures.
+CLASS_RGBA: dict[str, tuple[float, float, float, float]] = {
+    "wall": (0.6, 0.6, 0.6, 1),
+    "obstacle": (0.45, 0.35, 0.25, 1),
+    "victim": (0.95, 0.8, 0.6, 1),
+    "fire": (0.9, 0.1, 0.1, 1),
+    "treasure": (0.2, 0.7, 0.3, 1),
+    "gold": (0.95, 0.8, 0.1, 1),
+    "gem": (0.2, 0.4, 0.95, 1),
+    "enemy": (0.3, 0.1, 0.4, 1),
+    "home": (0.1, 0.5, 0.1, 1),
+}
 NO_CLASS = -1  # nothing hit (sky above the horizon, floor below it)
 
 

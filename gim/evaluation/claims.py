@@ -30,7 +30,7 @@ from gim.evaluation.verdicts import (
 from gim.skills.rewards import SKILL_NAMES
 
 OURS = "gim_morl"
-SCENARIOS = ("sar", "ts", "rg")
+PAPER_SCENARIOS = ("sar", "ts", "rg")  # the scenarios the paper's claims are about
 GROUPS = ("stationary", "nonstationary")
 GROUP_LABEL = {"stationary": "stationary", "nonstationary": "non-stationary"}  # the paper's spelling
 PAPER_NONSTATIONARY_GAIN = {"sar": 57.0, "ts": 30.0, "rg": 65.0}
@@ -94,7 +94,7 @@ def learned_table(df: pd.DataFrame, methods: list[str], floors: list[str]) -> di
     """(group, scenario, method) -> (did it beat every floor?, why)."""
     out = {}
     for group in GROUPS:
-        for scen in SCENARIOS:
+        for scen in PAPER_SCENARIOS:
             fl = {f: per_seed(df, f, scen, group, "sum_median") for f in floors}
             for m in methods:
                 ours = per_seed(df, m, scen, group, "sum_median")
@@ -140,7 +140,7 @@ def phase2_claims(df: pd.DataFrame, stats: dict, learnt: dict, paper: list[str],
     """The paper's phase-2 claims, one per scenario (the paper states them per scenario)."""
     claims = []
     lab = lambda ms: [labels[m] for m in ms]  # noqa: E731
-    for scen in SCENARIOS:
+    for scen in PAPER_SCENARIOS:
         st = stats.get(("stationary", scen))
         missing = _missing(df, paper, scen, "stationary")
         # the claim is about OLS and TLO: they must have learned for their rank to mean something
@@ -168,7 +168,7 @@ def phase2_claims(df: pd.DataFrame, stats: dict, learnt: dict, paper: list[str],
         measured = f"{_fmt(row['mean_ours'])} vs {_fmt(row['mean_theirs'])}" if row else "n/a"
         claims.append(_claim(f"stationary {scen.upper()}: GIM-MORL above IM-MORL", measured, v))
     hv_pcts = []
-    for scen in SCENARIOS:
+    for scen in PAPER_SCENARIOS:
         st = stats.get(("nonstationary", scen))
         missing = _missing(df, paper, scen, "nonstationary")
         if _no_floor(learnt, paper, scen, "nonstationary"):
@@ -230,7 +230,7 @@ def floor_checks(learnt: dict, labels: dict) -> list[dict]:
     """The project's check, not the paper's: did GIM-MORL learn (beat both floors) in each scenario and group?"""
     out = []
     for group in GROUPS:
-        for scen in SCENARIOS:
+        for scen in PAPER_SCENARIOS:
             if (group, scen, OURS) not in learnt:
                 continue
             ok, why = learnt[(group, scen, OURS)]

@@ -7,9 +7,9 @@ import io
 import numpy as np
 import pandas as pd
 
+from gim.evaluation.records import report_scenarios, scenario_label
 from gim.skills.rewards import SKILL_NAMES
 
-SCENARIOS = ("sar", "ts", "rg")
 COLOURS = ("#4c72b0", "#dd8452", "#55a868", "#c44e52", "#8172b3", "#937860", "#da8bc3")
 
 
@@ -51,8 +51,9 @@ def skill_boxplots(skills: pd.DataFrame, column: str, title: str) -> bytes:
 def median_reward_figure(df: pd.DataFrame, group: str, methods: list[str], prefs: list, labels: dict) -> bytes:
     plt = _plt()
 
-    fig, axes = plt.subplots(len(SCENARIOS), 1, figsize=(9, 3.2 * len(SCENARIOS)), squeeze=False)
-    for ax, scen in zip(axes[:, 0], SCENARIOS, strict=True):
+    scens = report_scenarios(df)
+    fig, axes = plt.subplots(len(scens), 1, figsize=(9, 3.2 * len(scens)), squeeze=False)
+    for ax, scen in zip(axes[:, 0], scens, strict=True):
         for k, m in enumerate(methods):
             part = df[(df.method == m) & (df.scenario == scen) & (df.group == group)]
             if part.empty:
@@ -61,7 +62,7 @@ def median_reward_figure(df: pd.DataFrame, group: str, methods: list[str], prefs
             x = np.arange(med.shape[1]) + (k - (len(methods) - 1) / 2) * 0.18
             ax.errorbar(x, med.mean(axis=0), yerr=med.std(axis=0), fmt="o", capsize=3, label=labels[m])
         ax.set_xticks(np.arange(len(prefs)), [f"P{i + 1}" for i in range(len(prefs))])
-        ax.set_title(f"{scen.upper()} ({group}): mean median reward per preference, std bars")
+        ax.set_title(f"{scenario_label(scen)} ({group}): mean median reward per preference, std bars")
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=8)
     return _png(fig)
@@ -70,15 +71,16 @@ def median_reward_figure(df: pd.DataFrame, group: str, methods: list[str], prefs
 def hypervolume_figure(df: pd.DataFrame, group: str, methods: list[str], labels: dict) -> bytes:
     plt = _plt()
 
+    scens = report_scenarios(df)
     fig, ax = plt.subplots(figsize=(9, 4))
     width = 0.8 / len(methods)
     for k, m in enumerate(methods):
-        data = [df[(df.method == m) & (df.scenario == s) & (df.group == group)].hv.dropna().values for s in SCENARIOS]
-        pos = np.arange(len(SCENARIOS)) + (k - (len(methods) - 1) / 2) * width
+        data = [df[(df.method == m) & (df.scenario == s) & (df.group == group)].hv.dropna().values for s in scens]
+        pos = np.arange(len(scens)) + (k - (len(methods) - 1) / 2) * width
         ax.boxplot([d if len(d) else [np.nan] for d in data], positions=pos, widths=width * 0.9)
         for p in pos:
             ax.annotate(labels[m], (p, 1.02), rotation=90, fontsize=6, ha="center", annotation_clip=False)
-    ax.set_xticks(np.arange(len(SCENARIOS)), [s.upper() for s in SCENARIOS])
+    ax.set_xticks(np.arange(len(scens)), [scenario_label(s) for s in scens])
     ax.set_ylabel("normalised hypervolume")
     ax.set_title(f"Normalised hypervolume ({group})")
     return _png(fig)
@@ -103,8 +105,9 @@ def training_curves_figure(curves: pd.DataFrame, group: str, methods: list[str],
     """Phase 2: each method's training return per episode scalarised with the mean test preference (moving mean
     over 10), mean over seeds +- sd."""
     plt = _plt()
-    fig, axes = plt.subplots(1, len(SCENARIOS), figsize=(13, 3.4), squeeze=False)
-    for ax, scen in zip(axes[0], SCENARIOS, strict=True):
+    scens = report_scenarios(curves)
+    fig, axes = plt.subplots(1, len(scens), figsize=(13, 3.4), squeeze=False)
+    for ax, scen in zip(axes[0], scens, strict=True):
         for k, m in enumerate(methods):
             part = curves[(curves.method == m) & (curves.scenario == scen) & (curves.group == group)]
             if part.empty:
@@ -115,7 +118,7 @@ def training_curves_figure(curves: pd.DataFrame, group: str, methods: list[str],
                 continue
             smooth = np.array([_smooth(r, 10) for r in table.values])
             _band(ax, table.columns.values, smooth, COLOURS[k % len(COLOURS)], f"{labels[m]} ({len(table)} seeds)")
-        ax.set_title(f"{scen.upper()} ({group})")
+        ax.set_title(f"{scenario_label(scen)} ({group})")
         ax.set_xlabel("training episode")
         ax.set_ylabel("return at the mean test preference (moving mean of 10)", fontsize=8)
         if ax.get_legend_handles_labels()[0]:

@@ -198,3 +198,19 @@ def per_seed(df: pd.DataFrame, method: str, scen: str, group: str, col: str) -> 
     """``{seed: value}`` of one method's runs in one scenario and group."""
     part = df[(df.method == method) & (df.scenario == scen) & (df.group == group)]
     return {int(s): float(v) for s, v in zip(part.seed, part[col], strict=True)}
+
+
+def report_scenarios(df=None) -> list[str]:
+    """The scenarios a report covers: the paper's three always (a missing one is named missing), any other
+    registered phase-2 scenario when it has runs; in the registry's order."""
+    from gim.envs.scenarios import scenarios
+
+    present = set() if df is None or len(df) == 0 else set(df.scenario)
+    return [s for s in scenarios() if s in ("sar", "ts", "rg") or s in present]
+
+
+def scenario_label(name: str) -> str:
+    """A scenario's short name in tables and figures (the registry's label; the name, upper case, otherwise)."""
+    from gim.envs.scenarios import registry, scenario_class
+
+    return scenario_class(name).label if name in registry() else name.upper()

@@ -25,7 +25,6 @@ from gim.evaluation.claims import (
     GROUP_LABEL,
     GROUPS,
     OURS,
-    SCENARIOS,
     floor_checks,
     learned_table,
     phase1_claims,
@@ -33,7 +32,16 @@ from gim.evaluation.claims import (
     scenario_stats,
     skill_table,
 )
-from gim.evaluation.records import Records, add_hypervolume, load_records, morl_frame, per_seed, records_from_mlflow
+from gim.evaluation.records import (
+    Records,
+    add_hypervolume,
+    load_records,
+    morl_frame,
+    per_seed,
+    records_from_mlflow,
+    report_scenarios,
+    scenario_label,
+)
 from gim.evaluation.rules import rule_differences
 from gim.morl.methods import label as _label
 from gim.morl.methods import methods as registered
@@ -151,12 +159,12 @@ def _scenario_table(df, group, methods, stats, dropped) -> list[str]:
         "| SMR: A12 | SMR: gain | SMR: scale-free | HV: Holm p (attainable) | HV: A12 | HV: gain |",
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
-    for scen in SCENARIOS:
+    for scen in report_scenarios(df):
         st = stats[(group, scen)]
         for m in methods:
             part = df[(df.method == m) & (df.scenario == scen) & (df.group == group)]
             if part.empty:
-                md.append(f"| {scen.upper()} | {LABEL[m]} | missing | missing |" + " |" * 8)
+                md.append(f"| {scenario_label(scen)} | {LABEL[m]} | missing | missing |" + " |" * 8)
                 continue
             cells = [""] * 8
             a, b = st["sum_median"].get(m), st["hv"].get(m)
@@ -173,15 +181,16 @@ def _scenario_table(df, group, methods, stats, dropped) -> list[str]:
                 ]
                 if a["dropped_seeds"]:
                     dropped.append(
-                        f"{LABEL[m]} vs GIM-MORL on {scen.upper()} ({group}): seeds {a['dropped_seeds']} "
+                        f"{LABEL[m]} vs GIM-MORL on {scenario_label(scen)} ({group}): seeds {a['dropped_seeds']} "
                         "lack a partner and were dropped"
                     )
             md.append(
-                f"| {scen.upper()} | {LABEL[m]} | {_fmt(part.sum_median.mean())} ± {_fmt(part.sum_median.std())} | "
+                f"| {scenario_label(scen)} | {LABEL[m]} | {_fmt(part.sum_median.mean())} ± "
+                f"{_fmt(part.sum_median.std())} | "
                 f"{_fmt(part.hv.mean(), 3)} ± {_fmt(part.hv.std(), 3)} | " + " | ".join(cells) + " |"
             )
         span = st["range"]
-        md.append(f"| {scen.upper()} | (reward range) | {_fmt(span)} |" + " |" * 9)
+        md.append(f"| {scenario_label(scen)} | (reward range) | {_fmt(span)} |" + " |" * 9)
     return md + [""]
 
 
@@ -218,7 +227,7 @@ def _floor_table(learnt: dict, df: pd.DataFrame, floors: list[str]) -> list[str]
             cells.append(f"{_fmt(mean)}; ahead on {ahead} of {len(pairs)}")
         verdict = "n/a" if ok is None else ("yes" if ok else "**no**")
         md.append(
-            f"| {GROUP_LABEL[group]} | {scen.upper()} | {LABEL[m]} | {_fmt(np.mean(list(ours.values())))} | "
+            f"| {GROUP_LABEL[group]} | {scenario_label(scen)} | {LABEL[m]} | {_fmt(np.mean(list(ours.values())))} | "
             + " | ".join(cells)
             + f" | {verdict} | {why} |"
         )
@@ -272,12 +281,12 @@ def build_report(
         floors = [f for f in registered("floor") if f in set(df.method)]
         want = expected_seeds if expected_seeds is not None else seeds
         for group in GROUPS:
-            for scen in SCENARIOS:
+            for scen in report_scenarios(df):
                 for m in [*shown, *floors]:
                     got = set(per_seed(df, m, scen, group, "sum_median"))
                     lack = [s for s in want if s not in got]
                     if lack:
-                        missing.append(f"{LABEL[m]} on {scen.upper()} ({group}): missing seeds {lack}")
+                        missing.append(f"{LABEL[m]} on {scenario_label(scen)} ({group}): missing seeds {lack}")
                 stats[(group, scen)] = scenario_stats(df, group, scen, paper, floors)
         learnt = learned_table(df, paper, floors)
         prefs = records.morl[0]["test_preferences"]

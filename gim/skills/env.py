@@ -12,7 +12,7 @@ import numpy as np
 
 from gim.config import EnvConfig
 from gim.envs.robot import BODY_LENGTH
-from gim.envs.scenarios import ArenaEnv
+from gim.envs.robot_env import RobotEnv
 from gim.skills.rewards import TAU, Skill, SkillInput, skill_by_name
 
 ROBOT_RADIUS = 0.3  # m, the body's half diagonal
@@ -29,7 +29,7 @@ def view_side(columns: np.ndarray, size: int) -> int:
     return 0
 
 
-def facing_obstacle_pose(rng: np.random.Generator, env: ArenaEnv, tau: float) -> tuple[float, float, float]:
+def facing_obstacle_pose(rng: np.random.Generator, env: RobotEnv, tau: float) -> tuple[float, float, float]:
     """A pose whose front is within ``tau`` of a wall or obstacle, facing it."""
     from gim.envs.arena import clearance
 
@@ -67,7 +67,7 @@ class SkillEnv(gym.Env):
 
     def __init__(self, skill: str | Skill, env_config: EnvConfig | dict | None = None, tau: float = TAU):
         self.skill = skill_by_name(skill) if isinstance(skill, str) else skill
-        self.arena = ArenaEnv(env_config=env_config)
+        self.arena = RobotEnv("arena", env_config=env_config)
         self.tau = float(tau)
         self.observation_space = self.arena.observation_space
         self.action_space = self.arena.action_space

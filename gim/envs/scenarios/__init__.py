@@ -1,8 +1,9 @@
-"""The multi-objective scenarios (and the static arena) as Gymnasium envs."""
+"""The scenarios: what the robot env composes with the arena (a task in panda-gym's sense).
 
-from gim.envs.scenarios.resource_gathering import ResourceGatheringEnv
-from gim.envs.scenarios.search_rescue import SearchRescueEnv
-from gim.envs.scenarios.static_arena import ArenaEnv
-from gim.envs.scenarios.treasure_search import TreasureSearchEnv
+Their registry is ``conf/scenario/*.yaml`` (:mod:`gim.envs.scenarios.registry`); importing this package
+imports no scenario and nothing heavy.
+"""
 
-__all__ = ["ArenaEnv", "ResourceGatheringEnv", "SearchRescueEnv", "TreasureSearchEnv"]
+from gim.envs.scenarios.registry import env_ids, label, registry, scenario_class, scenarios
+
+__all__ = ["env_ids", "label", "registry", "scenario_class", "scenarios"]

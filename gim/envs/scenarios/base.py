@@ -1,8 +1,11 @@
-"""What every scenario provides to the robot env: objects, start pose and reward rules.
+"""What every scenario provides to the robot env: objects, start pose, reward rules, and its registry entry.
 
 A scenario is a *task* in panda-gym's sense: it knows its objects and its
-vector reward; the env (``gim.envs.robot_env``) composes it with the arena,
-the robot and its sensors.  A new scenario is one new file with a subclass.
+vector reward; the one env class (``gim.envs.robot_env.RobotEnv(scenario=...)``)
+composes it with the arena, the robot and its sensors.  Its class attributes
+are its registry entry (``gim.envs.scenarios.registry``): name, Gymnasium id,
+objectives, report label, config schema and how its zones are drawn.  A new
+scenario is one module with a subclass plus one file in ``conf/scenario/``.
 """
 
 from __future__ import annotations
@@ -22,6 +25,15 @@ if TYPE_CHECKING:
 CORNER_START = (-2.3, -2.3, np.pi / 4)
 
 
+@dataclass(frozen=True)
+class Zone:
+    """An area drawn around an object in the top-down pictures (a fire zone, an enemy's reach)."""
+
+    shape: str  # "circle" (size: radius) or "square" (size: half side)
+    size: float
+    rgba: tuple[float, float, float, float]
+
+
 @dataclass
 class SceneObject:
     """One scenario object: its class, current position and whether it is present."""
@@ -35,8 +47,25 @@ class SceneObject:
 
 
 class Scenario(ABC):
-    """Objects, start pose and vector reward of one multi-objective task."""
+    """Objects, start pose and vector reward of one multi-objective task.
 
+    The class docstring is the env's documentation (MO-Gymnasium's template:
+    Description, Observation Space, Action Space, Reward Space, Starting
+    State, Episode End); ``RobotEnv`` shows it as its own.
+    """
+
+    #: the ``scenario=`` option; must match conf/scenario/<name>.yaml
+    name: str = ""
+    #: the Gymnasium id (``gim/<Name>-v0``)
+    env_id: str = ""
+    #: the short name in reports and figures
+    label: str = ""
+    #: whether phase 2 compares methods here (``gim reproduce``, ``gim report``); the skill arena: False
+    compared: bool = True
+    #: the report's order (the paper's scenarios 0-2; others after them)
+    order: int = 9
+    #: the schema of its ``scenario.*`` config node (a dataclass extending ScenarioConfig)
+    config_cls: type[ScenarioConfig] = ScenarioConfig
     #: objective names in the order of the reward vector (part of the API)
     objectives: tuple[str, ...] = ()
     #: per-objective bounds of one step's reward
@@ -65,6 +94,10 @@ class Scenario(ABC):
 
     def reset(self, env: RobotEnv, rng: np.random.Generator) -> None:
         """Per-episode state (called after the robot is placed)."""
+
+    def zones(self, obj: SceneObject) -> list[Zone]:
+        """The areas drawn around ``obj`` in the top-down pictures (none by default)."""
+        return []
 
     @abstractmethod
     def step(self, env: RobotEnv, rng: np.random.Generator) -> tuple[np.ndarray, bool, dict]:

@@ -2,18 +2,70 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-from gim.config import ResourceGatheringConfig
-from gim.envs.robot_env import RobotEnv
-from gim.envs.scenarios.base import Scenario, SceneObject, distance
+from gim.config import ScenarioConfig
+from gim.envs.scenarios.base import Scenario, SceneObject, Zone, distance
+
+if TYPE_CHECKING:
+    from gim.envs.robot_env import RobotEnv
 
 HOME_XY = np.array([-2.55, -2.55])  # the home marker, in the lower-left corner
 HOME_POSE = (-2.2, -2.2, np.pi / 4)  # where the robot starts and is sent after an attack
 
 
+@dataclass
+class ResourceGatheringConfig(ScenarioConfig):
+    name: str = "rg"
+    target: str = "gim.envs.scenarios.resource_gathering:ResourceGathering"
+    gold: int = 2
+    gems: int = 2
+    enemies: int = 2
+    attack_probability: float = 0.1
+    enemy_radius: float = 0.8  # the enemy's area
+    pickup_radius: float = 0.35
+    home_radius: float = 0.5
+
+
 class ResourceGathering(Scenario):
-    """+1 per resource brought home; an attack in an enemy's area gives -1."""
+    """+1 per resource brought home; an attack in an enemy's area gives -1.
+
+    ## Description
+    Resource gathering in the walled 6 x 6 m arena: gold (yellow) and gem
+    (blue) pillars to collect and bring home (the green pillar in the
+    lower-left corner), enemies (purple pillars) whose area (radius
+    ``enemy_radius`` = 0.8 m) to avoid.  A resource is picked up when the
+    robot's centre comes within ``pickup_radius`` = 0.35 m; brought home it is
+    counted and reappears at its place, so it can be gathered again.  Home is
+    fixed; only resources and enemies move in non-stationary mode.
+
+    ## Observation Space
+    ``Box(0, 1, (16 + camera_dim,))``, as every gim env.
+
+    ## Action Space
+    ``Box(-1, 1, (4,))``: ``[F_left, F_right, D_left, D_right]``.
+
+    ## Reward Space
+    ``[r_resources, r_enemy]``: +1 for each carried resource on the step the
+    robot comes within ``home_radius`` = 0.5 m of home; within an enemy's area
+    an attack happens with probability 0.1 per step: -1, the carried resources
+    are lost (they reappear at their places) and the robot is sent home.
+
+    ## Starting State
+    At home, (-2.2, -2.2), facing the centre, heading jittered by up to 0.2 rad.
+
+    ## Episode End
+    Truncated after 150 steps; the scenario never terminates an episode.
+    """
+
+    name = "rg"
+    env_id = "gim/ResourceGathering-v0"
+    label = "RG"
+    order = 2
+    config_cls = ResourceGatheringConfig
 
     objectives = ("resources", "enemy")
 
@@ -32,6 +84,14 @@ class ResourceGathering(Scenario):
         kinds = ["gold"] * c.gold + ["gem"] * c.gems + ["enemy"] * c.enemies
         objs = [SceneObject(k, p) for k, p in zip(kinds, pts, strict=True)]
         return objs + [SceneObject("home", HOME_XY.copy(), movable=False)]
+
+    def zones(self, obj: SceneObject) -> list[Zone]:
+        """An enemy's area (where attacks happen) and home's (where resources count)."""
+        if obj.kind == "enemy":
+            return [Zone("circle", self.cfg.enemy_radius, (0.5, 0.0, 0.5, 0.12))]
+        if obj.kind == "home":
+            return [Zone("circle", self.cfg.home_radius, (0.0, 0.5, 0.0, 0.15))]
+        return []
 
     def start_pose(self, rng, env):
         x, y, yaw = HOME_POSE
@@ -68,37 +128,3 @@ class ResourceGathering(Scenario):
         for o in self.carried:
             env.set_present(o, True)
         self.carried = []
-
-
-class ResourceGatheringEnv(RobotEnv):
-    """
-    ## Description
-    Resource gathering in the walled 6 x 6 m arena: gold (yellow) and gem
-    (blue) pillars to collect and bring home (the green pillar in the
-    lower-left corner), enemies (purple pillars) whose area (radius
-    ``enemy_radius`` = 0.8 m) to avoid.  A resource is picked up when the
-    robot's centre comes within ``pickup_radius`` = 0.35 m; brought home it is
-    counted and reappears at its place, so it can be gathered again.  Home is
-    fixed; only resources and enemies move in non-stationary mode.
-
-    ## Observation Space
-    ``Box(0, 1, (16 + camera_dim,))``, as every gim env.
-
-    ## Action Space
-    ``Box(-1, 1, (4,))``: ``[F_left, F_right, D_left, D_right]``.
-
-    ## Reward Space
-    ``[r_resources, r_enemy]``: +1 for each carried resource on the step the
-    robot comes within ``home_radius`` = 0.5 m of home; within an enemy's area
-    an attack happens with probability 0.1 per step: -1, the carried resources
-    are lost (they reappear at their places) and the robot is sent home.
-
-    ## Starting State
-    At home, (-2.2, -2.2), facing the centre, heading jittered by up to 0.2 rad.
-
-    ## Episode End
-    Truncated after 150 steps; the scenario never terminates an episode.
-    """
-
-    scenario_cls = ResourceGathering
-    config_cls = ResourceGatheringConfig

@@ -2,41 +2,27 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-from gim.config import ArenaScenarioConfig
-from gim.envs.arena import clearance
-from gim.envs.robot_env import PLACE_MARGIN, RobotEnv
+from gim.config import ScenarioConfig
 from gim.envs.scenarios.base import Scenario, SceneObject
+
+if TYPE_CHECKING:
+    from gim.envs.robot_env import RobotEnv
+
+
+@dataclass
+class ArenaScenarioConfig(ScenarioConfig):
+    name: str = "arena"
+    target: str = "gim.envs.scenarios.static_arena:StaticArena"
 
 
 class StaticArena(Scenario):
-    """No objects and an empty reward vector; skills add their own reward."""
+    """No objects and an empty reward vector; skills add their own reward.
 
-    objectives = ()
-    reward_low = ()
-    reward_high = ()
-
-    def layout(self, rng, place) -> list[SceneObject]:
-        return []
-
-    def keep_clear(self) -> list[np.ndarray]:
-        return []
-
-    def start_pose(self, rng, env):
-        """A uniformly random free pose."""
-        h = env.cfg.arena.size / 2.0 - PLACE_MARGIN
-        while True:
-            p = rng.uniform(-h, h, size=2)
-            if clearance(p, env.boxes) >= PLACE_MARGIN:
-                return float(p[0]), float(p[1]), float(rng.uniform(-np.pi, np.pi))
-
-    def step(self, env: RobotEnv, rng):
-        return np.zeros(0, dtype=np.float32), False, {}
-
-
-class ArenaEnv(RobotEnv):
-    """
     ## Description
     The static setup shared by every scenario: a walled 6 x 6 m square with
     four fixed obstacles.  The generic skills are learned here.
@@ -59,5 +45,33 @@ class ArenaEnv(RobotEnv):
     Truncated after 150 steps.
     """
 
-    scenario_cls = StaticArena
+    name = "arena"
+    env_id = "gim/Arena-v0"
+    label = "arena"
+    compared = False
+    order = -1
     config_cls = ArenaScenarioConfig
+
+    objectives = ()
+    reward_low = ()
+    reward_high = ()
+
+    def layout(self, rng, place) -> list[SceneObject]:
+        return []
+
+    def keep_clear(self) -> list[np.ndarray]:
+        return []
+
+    def start_pose(self, rng, env):
+        """A uniformly random free pose."""
+        from gim.envs.arena import clearance
+        from gim.envs.robot_env import PLACE_MARGIN
+
+        h = env.cfg.arena.size / 2.0 - PLACE_MARGIN
+        while True:
+            p = rng.uniform(-h, h, size=2)
+            if clearance(p, env.boxes) >= PLACE_MARGIN:
+                return float(p[0]), float(p[1]), float(rng.uniform(-np.pi, np.pi))
+
+    def step(self, env: RobotEnv, rng):
+        return np.zeros(0, dtype=np.float32), False, {}
