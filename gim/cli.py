@@ -47,12 +47,30 @@ def envs_list() -> None:
         env.close()
 
 
+Every = Annotated[int, typer.Option("--every", help="a clip frame every N control steps")]
+Fps = Annotated[float, typer.Option("--fps", help="frames per second of the clip")]
+
+
 @envs_app.command("show")
 def envs_show(
     overrides: Overrides = None,
-    out: Annotated[Path, typer.Option("--out", help="folder for layout.png and camera.png")] = Path("runs/envs"),
+    out: Annotated[
+        Path | None, typer.Option("--out", help="folder for layout.png and camera.png (default runs/envs)")
+    ] = None,
+    video: Annotated[Path | None, typer.Option("--video", help="FILE.mp4 or FILE.gif: a clip of one episode")] = None,
+    actions: Annotated[
+        str | None,
+        typer.Option("--actions", help="the clip's actions: a,b,c,d (constant) or a .csv/.npy file (default random)"),
+    ] = None,
+    steps: Annotated[int | None, typer.Option("--steps", help="end the clip after N steps")] = None,
+    every: Every = 2,
+    fps: Fps = 10.0,
 ) -> None:
-    """Write a top-down picture of a layout and the camera frame; print the sensors."""
+    """Write a top-down picture of a layout and the camera frame; print the sensors.
+
+    With --video, a clip of one episode instead (the pictures too when --out is given): the robot's trail,
+    the step and the vector return in the corner; random wheel controls (seeded by seed=) unless --actions.
+    """
     from gim.config import compose
     from gim.envs import make_env
     from gim.envs.render import save_camera_png, save_layout_png
@@ -60,23 +78,57 @@ def envs_show(
     from gim.runs import check_writable
 
     cfg = compose(overrides)
-    check_writable(out, "--out")
+    if video is not None:
+        from gim.envs.video import check_every, check_video_path
+
+        check_video_path(video)
+        check_every(every)
+        if steps is not None and steps < 1:
+            raise UserError(f"--steps must be at least 1 (got {steps})")
+        if fps <= 0:
+            raise UserError(f"--fps must be positive (got {fps:g})")
+    if out is None and video is None:
+        out = Path("runs/envs")
+    if out is not None:
+        check_writable(out, "--out")
     env = make_env(cfg)
-    env.reset(seed=int(cfg.seed))
-    out.mkdir(parents=True, exist_ok=True)
-    layout, camera = out / "layout.png", out / "camera.png"
-    save_layout_png(env, layout)
-    save_camera_png(env, camera)
-    x, y, yaw = env.pose
-    typer.echo(f"{cfg.scenario.name} layout_seed={cfg.seed}: robot at ({x:.2f}, {y:.2f}) yaw {yaw:.2f} rad")
-    for o in env.objects:
-        extra = f" value {o.value:g}" if o.kind == "treasure" else ""
-        typer.echo(f"  {o.kind:9s} ({o.xy[0]:+.2f}, {o.xy[1]:+.2f}){extra}")
-    typer.echo("proximity sensors (angle deg: reading, 1 = nothing within range)")
-    readings = env.last_sensors
-    typer.echo("  " + "  ".join(f"{a:+.0f}:{r:.2f}" for a, r in zip(SENSOR_ANGLES_DEG, readings, strict=True)))
-    typer.echo(f"wrote {layout} and {camera}")
-    env.close()
+    try:
+        if video is not None:
+            from gim.envs.video import episode_actions
+
+            act, rows = episode_actions(actions, env.action_space.shape, int(cfg.seed))
+            limit = min([n for n in (steps, rows) if n is not None], default=None)
+            caption = "random actions" if actions is None else f"actions: {actions}"
+            _envs_clip(env, cfg, video, act, limit, every, fps, caption)
+        env.reset(seed=int(cfg.seed))
+        if out is not None:
+            out.mkdir(parents=True, exist_ok=True)
+            layout, camera = out / "layout.png", out / "camera.png"
+            save_layout_png(env, layout)
+            save_camera_png(env, camera)
+        x, y, yaw = env.pose
+        typer.echo(f"{cfg.scenario.name} layout_seed={cfg.seed}: robot at ({x:.2f}, {y:.2f}) yaw {yaw:.2f} rad")
+        for o in env.objects:
+            extra = f" value {o.value:g}" if o.kind == "treasure" else ""
+            typer.echo(f"  {o.kind:9s} ({o.xy[0]:+.2f}, {o.xy[1]:+.2f}){extra}")
+        typer.echo("proximity sensors (angle deg: reading, 1 = nothing within range)")
+        readings = env.last_sensors
+        typer.echo("  " + "  ".join(f"{a:+.0f}:{r:.2f}" for a, r in zip(SENSOR_ANGLES_DEG, readings, strict=True)))
+        if out is not None:
+            typer.echo(f"wrote {layout} and {camera}")
+    finally:
+        env.close()
+
+
+def _envs_clip(env, cfg, video: Path, act, steps: int | None, every: int, fps: float, caption: str) -> None:
+    """One episode of ``gim envs show --video`` (reset seed: the layout seed)."""
+    from gim.envs.video import ClipRecorder, describe, record_episode, write_clip
+
+    clip = ClipRecorder(env, every, title=f"{env.scenario.label or env.scenario.name} layout_seed={int(cfg.seed)}")
+    clip.caption = caption
+    frames = record_episode(clip, clip, act, max_steps=steps, seed=int(cfg.seed))
+    write_clip(frames, video, fps)
+    typer.echo(f"wrote {video}: {describe(clip)}")
 
 
 # -- phases (filled in by later issues) -------------------------------------------
@@ -110,16 +162,41 @@ def _format_skill_table(summary: dict) -> str:
 
 
 @skills_app.command("show")
-def skills_show(path: Path, overrides: Overrides = None) -> None:
-    """Print a skill library's manifest; with overrides, check it fits the env they describe."""
+def skills_show(
+    path: Path,
+    overrides: Overrides = None,
+    video: Annotated[
+        Path | None, typer.Option("--video", help="folder for one clip per skill, <skill>.mp4 (or .gif)")
+    ] = None,
+    fmt: Annotated[str, typer.Option("--format", help="mp4 or gif (with --video)")] = "mp4",
+    steps: Annotated[int, typer.Option("--steps", help="control steps per skill clip")] = 40,
+    every: Every = 2,
+    fps: Fps = 10.0,
+) -> None:
+    """Print a skill library's manifest; with overrides, check it fits the env they describe.
+
+    With --video DIR, a short clip of every skill in the static arena (bounce back and turn around start
+    facing an obstacle, as in training), the skill's reward so far in the corner.
+    """
     from gim.skills.library import SkillLibrary
 
+    if video is not None:
+        from gim.envs.video import check_every
+        from gim.runs import check_writable
+
+        if fmt not in ("mp4", "gif"):
+            raise UserError(f"--format must be mp4 or gif (got '{fmt}')")
+        if steps < 1:
+            raise UserError(f"--steps must be at least 1 (got {steps})")
+        check_every(every)
+        check_writable(video, "--video")
     lib = SkillLibrary.load(path)
-    if overrides:
+    if overrides or video is not None:
         from gim.config import compose
         from gim.envs import make_env
 
-        env = make_env(compose(list(overrides)))
+        cfg = compose(list(overrides or []))
+        env = make_env(cfg)
         try:
             lib.check_spaces(env.observation_space, env.action_space)
         finally:
@@ -129,12 +206,17 @@ def skills_show(path: Path, overrides: Overrides = None) -> None:
     typer.echo(f"  observation: {m['observation_space']}")
     typer.echo(f"  action:      {m['action_space']}")
     typer.echo(f"  network:     {m['network']}")
-    cfg = m.get("config", {})
+    trained = m.get("config", {})
     typer.echo(
-        f"  trained:     sampler={cfg.get('sampler', {}).get('name')} seed={cfg.get('seed')} "
-        f"budget={cfg.get('budget', {}).get('name')}"
+        f"  trained:     sampler={trained.get('sampler', {}).get('name')} seed={trained.get('seed')} "
+        f"budget={trained.get('budget', {}).get('name')}"
     )
     typer.echo(_format_skill_table(m["metrics"]))
+    if video is not None:
+        from gim.skills.clips import skill_clips
+
+        for name, (file, clip) in skill_clips(lib, cfg, video, fmt, steps, every, fps).items():
+            typer.echo(f"wrote {file}: {name}, {clip}")
 
 
 def _morl_job(cfg) -> dict:
@@ -159,6 +241,67 @@ def morl_run(overrides: Overrides = None, multirun: Multirun = False) -> None:
     )
     for p, m in zip(s["test_preferences"], s["median_scalarised"], strict=True):
         typer.echo(f"  P={p}  median scalarised return {m:.2f}")
+
+
+@morl_app.command("show")
+def morl_show(
+    run_dir: Annotated[Path, typer.Argument(help="a finished run: runs/morl/<scenario>/<group>/<method>/seed<N>")],
+    args: Annotated[
+        list[str] | None,
+        typer.Argument(
+            help="preference=w1,w2 (default: the run's first test preference); skills=PATH or runs_dir=PATH "
+            "when GIM-MORL's library has moved"
+        ),
+    ] = None,
+    video: Annotated[Path | None, typer.Option("--video", help="FILE.mp4 or FILE.gif")] = None,
+    every: Every = 2,
+    fps: Fps = 10.0,
+) -> None:
+    """One test episode of the coverage-set member that serves a preference (chosen by the method's own test
+    rule), from the start of that preference's test block (its layout and start pose; a preference outside the
+    run's test preferences: the test phase's first episode); GIM-MORL's skill at each decision is printed
+    and written on the frames, the vector return in the corner.  No noise, no learning."""
+    import numpy as np
+
+    from gim.morl.playback import load_run, parse_weights, show_run
+    from gim.morl.protocol import check_preference
+
+    given: dict[str, str] = {}
+    for a in args or []:
+        key, eq, value = a.partition("=")
+        if not eq or key not in ("preference", "skills", "runs_dir"):
+            raise UserError(
+                f"unknown argument '{a}'; gim morl show RUN_DIR takes preference=w1,w2, skills=PATH and runs_dir=PATH"
+            )
+        given[key] = value
+    weights = parse_weights(given.pop("preference")) if "preference" in given else None
+    if video is not None:
+        from gim.envs.video import check_every, check_video_path
+
+        check_video_path(video)
+        check_every(every)
+        if fps <= 0:
+            raise UserError(f"--fps must be positive (got {fps:g})")
+    run = load_run(run_dir, **given)
+    first = np.asarray(run.test_preferences[0], dtype=np.float64)
+    preference = check_preference(first if weights is None else weights, first.size, str(run.cfg.scenario.name))
+    shown = show_run(run, preference, video, every, fps)
+    from gim.envs.video import named_return
+
+    ret = ", ".join(f"{k} {v:+.2f}" for k, v in named_return(shown.vector_return, shown.objectives))
+    typer.echo(
+        f"{run.cfg.method.name} {run_dir}: P={preference.tolist()} served by member {shown.member}; "
+        f"protocol episode {shown.episode} (layout after {shown.layout_moves} moves), {shown.steps} steps, "
+        f"return {ret}"
+    )
+    if shown.skills:
+        from itertools import groupby
+
+        runs = [(name, len(list(g))) for name, g in groupby(shown.skills)]
+        typer.echo("  skills: " + ", ".join(f"{name} x{n}" if n > 1 else name for name, n in runs))
+    if shown.video is not None:
+        h, w = shown.frames[0].shape[:2]
+        typer.echo(f"wrote {shown.video}: {len(shown.frames)} frames of {w} x {h}")
 
 
 @app.command("report")
@@ -203,7 +346,7 @@ def report(
     else:
         source = runs or Path(cfg.runs_dir)
     records = load_records(source)
-    md, figs, result = build_report(records, methods, references, expected)
+    md, figs, result = build_report(records, methods, references, expected, runs=source)
     target = out or (Path(cfg.runs_dir) / "report")
     check_writable(target, "--out")
     html, mdfile = write_report(md, figs, target)

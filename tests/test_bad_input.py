@@ -68,6 +68,12 @@ CASES = [
     ("truncated summary.json", ["report", "--runs", "TRUNC"], "gim: error: unreadable record"),
     ("no records", ["report", "--runs", "RUNS"], "gim: error: no records at"),
     ("no MLflow store", ["report", "--experiment", "nope"], "gim: error: no MLflow experiment 'nope': there is no"),
+    ("clip of an unknown kind", ["envs", "show", "--video", "RUNS/clip.avi"], "gim: error: --video RUNS/clip.avi: a"),
+    ("unwritable --video", ["envs", "show", "--video", "/proc/nope/c.mp4"], "gim: error: --video folder /proc/nope"),
+    ("no run to show", ["morl", "show", "RUNS/morl/ts/stationary/ols/seed0"], "gim: error: no run folder at RUNS"),
+    ("a run without policies", ["morl", "show", "REC/morl/ts/stationary/gim_morl/seed0"], "gim: error: REC/morl"),
+    ("malformed preference", ["morl", "show", "REC", "preference=0.3,x"], "gim: error: malformed preference '0.3,x'"),
+    ("skill clips unwritable", ["skills", "show", "LIB", "--video", "/proc/nope"], "gim: error: --video /proc/nope"),
 ]
 
 
@@ -101,6 +107,8 @@ def test_a_bad_input_is_one_line_exit_code_2_and_nothing_written(monkeypatch, ca
     code, out, err = run(monkeypatch, capsys, *args)
     lines = err.strip().splitlines()
     assert code == 2, (out, err)
-    assert len(lines) == 1 and lines[0].startswith(message.replace("FILE", fill["FILE"])), lines
+    for token in ("FILE", "RUNS", "REC"):
+        message = message.replace(token, fill.get(token, token))
+    assert len(lines) == 1 and lines[0].startswith(message), lines
     assert "Traceback" not in err
     assert not runs.exists() and not (tmp_path / "out").exists() and not (tmp_path / "show").exists()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -11,7 +12,19 @@ if TYPE_CHECKING:
     from gim.envs.robot_env import RobotEnv
 
 
-def _figure(env: RobotEnv):
+def _figure(
+    env: RobotEnv,
+    *,
+    inches: float = 6.0,
+    dpi: int = 100,
+    trail: Sequence[tuple[float, float]] | None = None,
+    corner: str | None = None,
+    caption: str | None = None,
+    title: str | None = None,
+):
+    """The top-down figure; a video frame adds the robot's ``trail`` of past (x, y) points, a ``corner`` text
+    (top left, e.g. the return so far), a ``caption`` (bottom, e.g. the skill being run) and its own ``title``.
+    The canvas is exactly ``inches * dpi`` pixels square whatever is drawn (a video's frames keep one size)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -21,7 +34,11 @@ def _figure(env: RobotEnv):
     from gim.envs.robot import BODY_LENGTH, BODY_WIDTH
     from gim.envs.sim import CLASS_RGBA
 
-    fig, ax = plt.subplots(figsize=(6, 6), dpi=100)
+    fig, ax = plt.subplots(figsize=(inches, inches), dpi=dpi)
+    small = inches < 6.0
+    if small:  # a video frame: less margin, smaller type
+        fig.subplots_adjust(left=0.1, right=0.97, bottom=0.07, top=0.9)
+        ax.tick_params(labelsize=5, length=2, pad=1)
     h = env.cfg.arena.size / 2.0
     ax.set_xlim(-h - 0.2, h + 0.2)
     ax.set_ylim(-h - 0.2, h + 0.2)
@@ -42,6 +59,9 @@ def _figure(env: RobotEnv):
         ax.add_patch(Rectangle((x - s, y - s), 2 * s, 2 * s, color=CLASS_RGBA[o.kind], alpha=alpha))
         label = f"{o.value:g}" if o.kind == "treasure" else o.kind
         ax.annotate(label, (x, y + s + 0.05), ha="center", fontsize=7)
+    if trail is not None and len(trail) > 1:
+        path = np.asarray(trail, dtype=float)
+        ax.plot(path[:, 0], path[:, 1], color="#b22", lw=1.0, alpha=0.6, zorder=2.5)
     x, y, yaw = env.pose
     c, si = np.cos(yaw), np.sin(yaw)
     rot = np.array([[c, -si], [si, c]])
@@ -56,15 +76,23 @@ def _figure(env: RobotEnv):
     for p0, p1 in zip(start, hit, strict=True):
         ax.plot([p0[0], p1[0]], [p0[1], p1[1]], color="#28c", lw=0.8, zorder=2)
     ax.arrow(x, y, 0.35 * c, 0.35 * si, width=0.02, color="white", zorder=4)
-    ax.set_title(f"{env.scenario.label or env.scenario.name}  layout_seed={env.layout_seed}")
+    text = dict(fontsize=6.5 if small else 9, zorder=5, bbox=dict(facecolor="white", alpha=0.75, lw=0, pad=1.5))
+    if corner:
+        ax.text(0.02, 0.98, corner, transform=ax.transAxes, ha="left", va="top", family="monospace", **text)
+    if caption:
+        ax.text(0.5, 0.02, caption, transform=ax.transAxes, ha="center", va="bottom", **text)
+    heading = (
+        title if title is not None else f"{env.scenario.label or env.scenario.name}  layout_seed={env.layout_seed}"
+    )
+    ax.set_title(heading, **(dict(fontsize=6.5, pad=3) if small else {}))
     return fig
 
 
-def top_down_rgb(env: RobotEnv) -> np.ndarray:
-    """The layout seen from above as an (H, W, 3) uint8 array."""
+def top_down_rgb(env: RobotEnv, **frame) -> np.ndarray:
+    """The layout seen from above as an (H, W, 3) uint8 array (``frame``: :func:`_figure`'s keyword arguments)."""
     import matplotlib.pyplot as plt
 
-    fig = _figure(env)
+    fig = _figure(env, **frame)
     fig.canvas.draw()
     rgb = np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
     plt.close(fig)

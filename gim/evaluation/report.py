@@ -235,9 +235,17 @@ def _floor_table(learnt: dict, df: pd.DataFrame, floors: list[str]) -> list[str]
 
 
 def build_report(
-    records: Records, compare: list[str], references: dict[str, list[float]], expected_seeds: list[int] | None = None
+    records: Records,
+    compare: list[str],
+    references: dict[str, list[float]],
+    expected_seeds: list[int] | None = None,
+    runs: Path | None = None,
 ) -> tuple[str, dict[str, bytes], dict]:
-    """Markdown text, figures (name -> PNG) and the result (claims, missing runs, statistics)."""
+    """Markdown text, figures (name -> PNG, or GIF for a clip) and the result (claims, missing runs, statistics).
+
+    ``runs``: the run folders the records came from; GIM-MORL's seed-0 runs that kept their policies give
+    one clip per scenario (:mod:`gim.evaluation.clips`).
+    """
     shown = [OURS] + [m for m in compare if m != OURS]
     paper = list(paper_methods())  # the claims and their Holm families: every paper method, whatever is shown
     md: list[str] = []
@@ -314,6 +322,12 @@ def build_report(
                     "",
                 ]
             md += _scenario_table(df, group, [*shown, *[f for f in floors if f not in shown]], stats, dropped)
+        from gim.evaluation.clips import scenario_clips
+
+        ours = set(df[df.method == OURS].scenario)
+        lines, clips = scenario_clips(runs, [s for s in report_scenarios(df) if s in ours])
+        md += lines
+        figs.update(clips)
         md += _floor_table(learnt, df, floors)
         claims += phase2_claims(df, stats, learnt, paper, LABEL)
         claims += floor_checks(learnt, LABEL)
@@ -341,12 +355,14 @@ def write_report(md: str, figs: dict[str, bytes], out: Path) -> tuple[Path, Path
 
     out.mkdir(parents=True, exist_ok=True)
     (out / "figures").mkdir(exist_ok=True)
-    for name, png in figs.items():
-        (out / "figures" / f"{name}.png").write_bytes(png)
+    kind = {name: "gif" if data[:4] == b"GIF8" else "png" for name, data in figs.items()}  # a clip is a GIF
+    for name, data in figs.items():
+        (out / "figures" / f"{name}.{kind[name]}").write_bytes(data)
     (out / "report.md").write_text(md)
     inlined = md
-    for name, png in figs.items():
-        inlined = inlined.replace(f"(figures/{name}.png)", f"(data:image/png;base64,{base64.b64encode(png).decode()})")
+    for name, data in figs.items():
+        k = kind[name]
+        inlined = inlined.replace(f"(figures/{name}.{k})", f"(data:image/{k};base64,{base64.b64encode(data).decode()})")
     body = MarkdownIt("commonmark", {"html": False}).enable("table").render(inlined)
     style = (
         "body{font-family:sans-serif;max-width:1200px;margin:auto}table{border-collapse:collapse}"

@@ -56,16 +56,19 @@ def preference_schedule(cfg: DictConfig, n_objectives: int) -> list[np.ndarray]:
     if not prefs:
         raise UserError("protocol.test_preferences is empty; give a list like [[0.66,0.34],[0.33,0.67]]")
     for i, p in enumerate(prefs):
-        if p.shape != (n_objectives,):
-            raise UserError(
-                f"test preference {i + 1} {p.tolist()} has {p.size} weights; scenario "
-                f"'{cfg.scenario.name}' has {n_objectives} objectives"
-            )
-        if (p < 0).any() or abs(p.sum() - 1.0) > 1e-6:
-            raise UserError(
-                f"test preference {i + 1} {p.tolist()} must be non-negative and sum to 1 (sums to {p.sum():g})"
-            )
+        check_preference(p, n_objectives, cfg.scenario.name, f"test preference {i + 1}")
     return prefs
+
+
+def check_preference(p: np.ndarray, n_objectives: int, scenario: str, what: str = "preference") -> np.ndarray:
+    """A preference of ``n_objectives`` non-negative weights summing to 1 (UserError, one line)."""
+    if p.shape != (n_objectives,):
+        raise UserError(
+            f"{what} {p.tolist()} has {p.size} weights; scenario '{scenario}' has {n_objectives} objectives"
+        )
+    if not np.isfinite(p).all() or (p < 0).any() or abs(p.sum() - 1.0) > 1e-6:
+        raise UserError(f"{what} {p.tolist()} must be non-negative and sum to 1 (sums to {p.sum():g})")
+    return p
 
 
 def newest_library(runs_dir: str | Path) -> Path | None:

@@ -147,6 +147,13 @@ class Method(ABC):
     def coverage_set(self) -> list[dict[str, Any]]:
         """The policies: dicts with ``name``, ``params`` (tensors) and ``meta`` (JSON-able)."""
 
+    @classmethod
+    def member_for(cls, members: list[dict[str, Any]], preference: np.ndarray) -> dict[str, Any] | None:
+        """The member of a finished coverage set (``coverage_set()``'s entries) that serves ``preference``,
+        by the method's own test rule (here: ``max w . V`` over the members' ``meta["value"]``); None when
+        no member serves it."""
+        return best_by_value(members, preference, lambda m: m["meta"]["value"])
+
     def close(self) -> None:
         self.recorder.close()
 
@@ -167,6 +174,12 @@ class Floor(Method):
 
     def coverage_set(self) -> list[dict[str, Any]]:
         return []
+
+
+def best_by_value(members, preference, value: Callable[[Any], Any] = lambda m: m["value"]):
+    """``argmax_m w . V(m)`` (the first on a tie; None for no members): how OLS and TLO serve a preference."""
+    w = np.asarray(preference, dtype=np.float64)
+    return max(members, key=lambda m: float(np.dot(w, value(m))), default=None)
 
 
 def play(env: gym.Env, act: Callable[[np.ndarray], np.ndarray], seeds: list[int]) -> None:

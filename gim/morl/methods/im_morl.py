@@ -192,5 +192,21 @@ class IMMORL(Method):
             out.append({"name": region_name(g), "params": actor, "meta": {"region": list(g), "beta": s.beta}})
         return out
 
+    @classmethod
+    def member_for(cls, members, preference):
+        """RFPB's choice (Algorithm 1, :func:`gim.morl.rfpb.bootstrap`) among a finished coverage set's regions,
+        scored by the robustness each member was kept with; None when neither its region nor a neighbour's
+        holds a policy (the test phase would start afresh)."""
+        preference = np.asarray(preference, dtype=np.float64)
+        store = PolicyStore(len(preference))
+        owner: dict[int, dict[str, Any]] = {}
+        for m in members:
+            beta = float(m["meta"]["beta"])
+            stone = Steppingstone(dict(m.get("params") or {}), [beta] if np.isfinite(beta) else [])
+            store.policies[tuple(int(i) for i in m["meta"]["region"])] = stone
+            owner[id(stone)] = m
+        chosen = bootstrap(store, preference, None, None)
+        return None if chosen is None else owner[id(chosen)]
+
     def close(self) -> None:
         self.env.close()

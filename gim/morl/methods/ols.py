@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 from scipy.optimize import linprog
 
-from gim.morl.methods.base import Method
+from gim.morl.methods.base import Method, best_by_value
 
 TOL = 1e-9
 
@@ -218,7 +218,7 @@ class OLS(Method):
         return w, records
 
     def best_member(self, preference: np.ndarray) -> dict[str, Any]:
-        return max(self.members, key=lambda m: float(np.dot(preference, m["value"])))
+        return best_by_value(self.members, preference)
 
     def test_block(self, preference, episodes, block):
         m = self.best_member(np.asarray(preference))

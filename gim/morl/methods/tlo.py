@@ -29,7 +29,7 @@ from stable_baselines3.td3.policies import TD3Policy
 from torch import nn
 
 from gim.ddpg import ActsFromTheStart, LeanActing, frozen, soft_update
-from gim.morl.methods.base import Method
+from gim.morl.methods.base import Method, best_by_value
 from gim.morl.replay import VectorRewardReplayBuffer
 
 
@@ -207,7 +207,7 @@ class TLO(Method):
         return self._primary_weight(), records
 
     def test_block(self, preference, episodes, block):
-        k, m = max(self.members.items(), key=lambda kv: float(np.dot(preference, kv[1]["value"])))
+        k, m = best_by_value(self.members.items(), preference, lambda kv: kv[1]["value"])
         self.agent.model.threshold = self.thresholds[k]
         self.agent.start(np.asarray(preference), m["params"], (self.seed, 2, block))
         if bool(self.cfg.protocol.test_learning):

@@ -1,0 +1,205 @@
+"""Watching what a finished phase-2 run learned: one test episode of the policy that serves a preference.
+
+``gim morl show RUN_DIR preference=w1,w2 --video FILE``: the run folder's
+``config.yaml`` rebuilds its env (scenario, group, layout seed); the member
+of ``coverage_set/`` that serves the preference is chosen by the method's own
+test rule (:meth:`gim.morl.methods.base.Method.member_for`: ``max w . V``
+for OLS and TLO, RFPB's bootstrap for IM-MORL and GIM-MORL) and plays one
+deterministic episode (no exploration noise, no learning) from the start of
+the test phase's block for that preference: the same protocol episode, so
+the same layout (non-stationary runs included) and start pose, through the
+protocol's own :class:`~gim.morl.methods.base.EpisodeRecorder`.  A
+preference that is not one of the run's test preferences plays the test
+phase's first episode.  The test phase itself let the served policy go on
+learning online (``protocol.test_learning``); the clip shows the member as
+the coverage set kept it.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from omegaconf import DictConfig, OmegaConf
+
+from gim.errors import UserError
+
+
+@dataclass
+class FinishedRun:
+    """A phase-2 run folder's config and coverage set (members as ``coverage_set()`` returns them)."""
+
+    folder: Path
+    cfg: DictConfig
+    members: list[dict[str, Any]]
+    summary: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def test_preferences(self) -> list[list[float]]:
+        return [list(map(float, p)) for p in self.cfg.protocol.test_preferences]
+
+
+def load_run(folder: str | Path, **overrides: str) -> FinishedRun:
+    """Read a finished run folder (UserError, one line, for a missing or incomplete one); ``overrides`` replace
+    top-level keys of its config (``skills``, ``runs_dir``: a library that has moved)."""
+    from safetensors import SafetensorError
+    from safetensors.torch import load_file
+
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise UserError(f"no run folder at {folder}; a run folder is runs/morl/<scenario>/<group>/<method>/seed<N>")
+    conf, manifest = folder / "config.yaml", folder / "coverage_set" / "manifest.json"
+    if not conf.is_file() or not manifest.is_file():
+        raise UserError(f"{folder} holds no finished run (config.yaml and coverage_set/ are written at its end)")
+    try:
+        cfg = OmegaConf.load(conf)
+        meta = json.loads(manifest.read_text())
+        summary = json.loads((folder / "summary.json").read_text()) if (folder / "summary.json").is_file() else {}
+    except (OSError, ValueError) as exc:
+        raise UserError(f"unreadable run folder {folder}: {exc}") from exc
+    for key, value in overrides.items():
+        cfg[key] = value
+    weights = folder / "coverage_set" / "policies.safetensors"
+    try:
+        tensors = load_file(str(weights)) if weights.is_file() else {}
+    except (SafetensorError, OSError, ValueError) as exc:
+        raise UserError(f"unreadable coverage set {weights}: {exc}") from exc
+    members = []
+    for m in meta.get("members", []):
+        name = m["name"]
+        params = {k.split("/", 1)[1]: v for k, v in tensors.items() if k.split("/", 1)[0] == name}
+        members.append({"name": name, "params": params, "meta": {k: v for k, v in m.items() if k != "name"}})
+    return FinishedRun(folder, cfg, members, summary)
+
+
+def parse_weights(text: str) -> np.ndarray:
+    """``0.3,0.7`` as an array of weights (UserError, one line, for anything else); checked against a scenario by
+    :func:`gim.morl.protocol.check_preference`."""
+    try:
+        return np.array([float(v) for v in text.split(",")], dtype=np.float64)
+    except ValueError as exc:
+        raise UserError(f"malformed preference '{text}'; write weights like preference=0.3,0.7") from exc
+
+
+def actor_from_params(params: dict[str, Any]):
+    """The deterministic actor (SB3's ``actor.mu``: Linear-ReLU ..., Linear-Tanh) of a member's parameters."""
+    from gim.skills.library import actor_network
+
+    mu = {k[len("actor.mu.") :]: v for k, v in params.items() if k.startswith("actor.mu.")}
+    layers = sorted(int(k.split(".")[0]) for k in mu if k.endswith(".weight"))
+    if not layers:
+        raise UserError("a coverage-set member has no actor weights")
+    shapes = [tuple(mu[f"{i}.weight"].shape) for i in layers]  # (out, in)
+    net = actor_network(shapes[0][1], shapes[-1][0], [s[0] for s in shapes[:-1]])
+    net.load_state_dict(mu)
+    net.eval()
+    return net
+
+
+def first_test_episode(cfg: DictConfig, preference: np.ndarray) -> int:
+    """The protocol episode that starts the test block of ``preference`` (the test phase's first otherwise)."""
+    train, per = int(cfg.protocol.train_episodes), int(cfg.protocol.test_episodes)
+    for i, p in enumerate(cfg.protocol.test_preferences):
+        if np.allclose(np.asarray(p, dtype=np.float64), preference, atol=1e-9):
+            return train + i * per
+    return train
+
+
+@dataclass
+class Shown:
+    """What :func:`show_run` played."""
+
+    member: str
+    episode: int
+    steps: int
+    vector_return: np.ndarray
+    skills: list[str]
+    frames: list[np.ndarray]
+    objectives: tuple[str, ...] = ()
+    layout_moves: int = 0  # the non-stationary layout's moves before the episode (0 when stationary)
+    video: Path | None = None
+
+
+def show_run(
+    run: FinishedRun,
+    preference: np.ndarray,
+    video: Path | None = None,
+    every: int = 2,
+    fps: float = 10,
+    max_frames: int | None = None,
+    inches: float | None = None,
+    dpi: int | None = None,
+) -> Shown:
+    """Play one test episode of the member serving ``preference``; write ``video`` when given.
+
+    ``max_frames`` raises ``every`` so that a whole episode fits (a report's small GIF).
+    """
+    import torch
+
+    from gim.envs import make_env
+    from gim.envs.video import FRAME_DPI, FRAME_INCHES, ClipRecorder, record_episode, write_clip
+    from gim.morl.hddpg import SkillExecution, decode_skill
+    from gim.morl.methods import label, method_class
+    from gim.morl.methods.base import EpisodeRecorder
+    from gim.morl.protocol import group_name, resolve_library
+
+    cfg = run.cfg
+    cls = method_class(cfg.method.name)
+    member = cls.member_for(run.members, preference)
+    if member is None:
+        if not cls.learns:
+            why = "is a floor (it learns nothing) and keeps no policies"
+        else:
+            why = "kept no policies" if not run.members else "has no member serving it"
+        raise UserError(f"{run.folder}: {cfg.method.name} {why} (preference {preference.tolist()})")
+    actor = actor_from_params(member["params"])
+    library = resolve_library(cfg).to("cpu") if cls.uses_skills else None
+    if max_frames is not None:
+        every = max(every, math.ceil(int(cfg.env.sim.episode_steps) / max(1, max_frames - 1)))
+    env = make_env(cfg)
+    try:
+        recorder = EpisodeRecorder(env, int(cfg.seed))
+        recorder.episode = first_test_episode(cfg, preference)
+        w = ", ".join(f"{v:.2f}" for v in preference)
+        title = (
+            f"{label(cfg.method.name)} on {env.scenario.label or env.scenario.name} "
+            f"{group_name(bool(cfg.stationary))}, "
+            f"seed {int(cfg.seed)}\nP=({w})  member {member['name']}"
+        )
+        clip = ClipRecorder(recorder, every, title=title, inches=inches or FRAME_INCHES, dpi=dpi or FRAME_DPI)
+        if library is not None:
+            library.check_spaces(env.observation_space, env.action_space)
+            m = cfg.method
+            top = SkillExecution(clip, library, preference, int(m.skill_steps), float(m.ddpg.gamma))
+        else:
+            top = clip
+        chosen: list[str] = []
+
+        def act(obs):
+            with torch.no_grad():
+                return actor(torch.as_tensor(obs, dtype=torch.float32).reshape(1, -1)).numpy()[0]
+
+        def caption(action):
+            if library is None:
+                return None
+            name = library.names[decode_skill(np.asarray(action).reshape(-1)[0], len(library.names))]
+            chosen.append(name)
+            return f"skill {len(chosen)}: {name.replace('_', ' ')}"
+
+        episode = recorder.episode
+        frames = record_episode(top, clip, act, caption=caption)
+        shown = Shown(
+            member["name"], episode, clip.steps, clip.vector_return, chosen, frames, clip.objectives, env.layout_moves
+        )
+    finally:
+        env.close()
+    if video is not None:
+        shown.video = write_clip(frames, video, fps)
+    return shown
+
+
+__all__ = ["FinishedRun", "Shown", "load_run", "parse_weights", "show_run"]
