@@ -227,6 +227,7 @@ class ExplorerConfig(CompetenceProgressConfig):
 class MethodRole(str, Enum):
     paper = "paper"  # a method of the paper's comparison
     floor = "floor"  # learns nothing: what a method must beat to count as having learned
+    extension = "extension"  # the project's own, beyond the paper: compared with GIM-MORL in a family of its own
 
 
 @dataclass
@@ -260,6 +261,43 @@ class IMMORLConfig(RFPBMethodConfig):
 class GIMMORLConfig(RFPBMethodConfig):
     name: str = "gim_morl"
     skill_steps: int = 5  # control steps per chosen skill
+
+
+class DriftDetector(str, Enum):
+    none = "none"  # the paper's GIM-MORL
+    adwin = "adwin"  # river.drift.ADWIN
+    page_hinkley = "page_hinkley"  # river.drift.PageHinkley
+
+
+class DriftStreams(str, Enum):
+    both = "both"
+    observations = "observations"  # per-episode observation summaries only
+    returns = "returns"  # the served policy's scalarised returns per preference region only
+
+
+@dataclass
+class DriftConfig:
+    """The drift detector of drift-aware GIM-MORL (``gim.morl.drift``), one per stream."""
+
+    detector: DriftDetector = DriftDetector.adwin
+    streams: DriftStreams = DriftStreams.both
+    # ADWIN's confidence (river's default 0.002 found a 6-sd drop of a unit-range stream after a median 64 episodes
+    # and missed 16 of 50; 0.05: a median 34, at most 69, 1 missed, and no false alarm in 20,000 steady episodes)
+    adwin_delta: float = 0.05
+    adwin_clock: int = 1  # ADWIN checks for a cut after every episode
+    min_window: int = 5  # ADWIN: the shortest sub-window either side of a cut
+    grace_period: int = 10  # episodes a stream is watched before its first alarm (PH: min_instances)
+    ph_delta: float = 0.005  # Page-Hinkley's tolerated drift of the mean
+    ph_threshold: float = 8.0  # Page-Hinkley's alarm threshold (streams are in [0, 1]; 8: 0.07 false alarms / 100)
+    recheck: int = 3  # post-alarm returns after which a stored policy that lost robustness is dropped
+
+
+@dataclass
+class GIMMORLDriftConfig(GIMMORLConfig):
+    """GIM-MORL that notices when the world changes (the paper's future work; the project's extension)."""
+
+    name: str = "gim_morl_drift"
+    drift: DriftConfig = field(default_factory=DriftConfig)
 
 
 @dataclass
@@ -309,6 +347,7 @@ class RandomSkillsConfig(MethodConfig):
 
 METHOD_SCHEMAS: dict[str, type[MethodConfig]] = {
     "gim_morl": GIMMORLConfig,
+    "gim_morl_drift": GIMMORLDriftConfig,
     "im_morl": IMMORLConfig,
     "ols": OLSConfig,
     "tlo": TLOConfig,

@@ -276,6 +276,7 @@ def _finish(cfg: DictConfig, out: Path, rows: list[dict], method, prefs, mlflow_
     if cs_dir.exists():
         shutil.rmtree(cs_dir)
     cs_dir.mkdir(parents=True)
+    method.write_records(out)
     members = method.coverage_set()
     tensors = {f"{m['name']}/{k}": v.contiguous() for m in members for k, v in m["params"].items()}
     if tensors:

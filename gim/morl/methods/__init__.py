@@ -2,7 +2,8 @@
 
 The registry is ``conf/method/*.yaml``: each file names a method, its label
 in the report, its role (``paper``: a method of the paper's comparison;
-``floor``: learns nothing, what a method must beat) and its class
+``floor``: learns nothing, what a method must beat; ``extension``: the
+project's own beyond the paper, compared with GIM-MORL apart from the paper's claims) and its class
 (``target: module:Class``).  Every other part of the project (the config
 check, ``gim reproduce``, ``gim report``, the CLI) reads this registry, so a
 new method is one file here plus one file in ``conf/method/``.  Reading it
@@ -22,7 +23,7 @@ from gim.errors import UserError
 class MethodSpec:
     name: str
     label: str
-    role: str  # "paper" or "floor"
+    role: str  # "paper", "floor" or "extension"
     target: str  # "module:Class"
 
 
@@ -41,8 +42,8 @@ def _registry(folder: str) -> dict[str, MethodSpec]:
             raise UserError(f"{path} must set name, label and target ({exc.__class__.__name__})") from exc
         if spec.name != path.stem:
             raise UserError(f"{path}: name '{spec.name}' must match the file name '{path.stem}'")
-        if spec.role not in ("paper", "floor"):
-            raise UserError(f"{path}: role '{spec.role}' must be paper or floor")
+        if spec.role not in ("paper", "floor", "extension"):
+            raise UserError(f"{path}: role '{spec.role}' must be paper, floor or extension")
         out[spec.name] = spec
     return out
 
@@ -56,7 +57,7 @@ def registry() -> dict[str, MethodSpec]:
 
 def methods(role: str | None = None) -> tuple[str, ...]:
     """The method names, of one role or all; the paper's in the paper's order, GIM-MORL first."""
-    order = {"gim_morl": 0, "im_morl": 1, "ols": 2, "tlo": 3}
+    order = {"gim_morl": 0, "im_morl": 1, "ols": 2, "tlo": 3, "gim_morl_drift": 4}
     names = [n for n, s in registry().items() if role is None or s.role == role]
     return tuple(sorted(names, key=lambda n: (order.get(n, 9), n)))
 

@@ -127,6 +127,9 @@ class Method(ABC):
         self.recorder = EpisodeRecorder(env, self.seed)
         self.n_objectives = int(env.unwrapped.reward_space.shape[0])
 
+    def write_records(self, folder) -> None:
+        """Method-specific records for the finished run's folder (none by default)."""
+
     @abstractmethod
     def train_block(self, block: int, episodes: int) -> tuple[np.ndarray, list[EpisodeRecord]]:
         """One training block of ``episodes`` episodes; returns the preference it trained on and its episodes."""

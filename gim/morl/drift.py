@@ -1,0 +1,174 @@
+"""Concept-drift detection on what the agent sees (the paper's future work; the project's extension).
+
+Two kinds of stream, one value per protocol episode:
+
+- **observations**: a summary of the episode's observations, one stream per
+  feature: the mean camera depth seen from the start pose (the same view in
+  every episode of a layout, up to the start's heading jitter), the mean of
+  the 16 proximity readings, and for each object class the share of camera
+  columns that saw it (``OBJECT_CLASSES``);
+- **returns**: the served policy's scalarised return ``P . R``, one stream per
+  preference region of RFPB (the region of the preference served).
+
+Each stream has its own detector from ``river.drift`` (``ADWIN`` or
+``PageHinkley``; nothing here is a hand-written detector).  Every value is
+in [0, 1] when it reaches a detector (ADWIN's cut bound assumes values in a
+unit range: a stream of raw returns, of scale 100, would alarm on noise):
+the observation features are shares and normalised readings, the returns
+are scaled by the running range of all returns seen so far (as the
+preference explorer scales them).  A return stream
+raises an alarm only on a *drop* of its mean (a policy that gets better is
+learning, not drifting); an observation stream on any change.
+:class:`DriftMonitor` is pure bookkeeping: what an alarm does to GIM-MORL is
+in :mod:`gim.morl.methods.gim_morl_drift`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+
+def detector_kind(cfg: Any) -> str:
+    return str(getattr(cfg.detector, "value", cfg.detector))
+
+
+def make_detector(cfg: Any, mode: str = "both"):
+    """A river detector from ``method.drift`` (``detector``: none | adwin | page_hinkley); None for none.
+
+    ``mode`` (Page-Hinkley only): ``down`` detects decreases of the mean only, ``both`` any change."""
+    kind = detector_kind(cfg)
+    if kind == "none":
+        return None
+    from river import drift
+
+    if kind == "adwin":
+        return drift.ADWIN(
+            delta=float(cfg.adwin_delta),
+            clock=int(cfg.adwin_clock),
+            min_window_length=int(cfg.min_window),
+            grace_period=int(cfg.grace_period),
+        )
+    if kind == "page_hinkley":
+        return drift.PageHinkley(
+            min_instances=int(cfg.grace_period),
+            delta=float(cfg.ph_delta),
+            threshold=float(cfg.ph_threshold),
+            mode=mode,
+        )
+    raise ValueError(f"unknown drift detector '{kind}'")
+
+
+def _level(detector) -> float:
+    """The detector's current estimate of its stream's mean (ADWIN: its window's mean; PH: the running mean)."""
+    for attr in ("estimation", "_x_mean"):
+        v = getattr(detector, attr, None)
+        if v is not None:
+            return float(getattr(v, "get", lambda v=v: v)())
+    return float("nan")
+
+
+@dataclass
+class Alarm:
+    """One detection: the protocol episode it came after, the stream, and the detector's statistic."""
+
+    episode: int
+    stream: str  # "obs:<feature>" or "return:<region>"
+    statistic: float  # the stream's level after the detection (ADWIN: the mean of the window it kept)
+    before: float  # the level just before the detection
+    regions: tuple[str, ...] = ()  # the preference regions it affects (all, for an observation alarm)
+
+    def as_dict(self) -> dict:
+        return {
+            "episode": self.episode,
+            "stream": self.stream,
+            "statistic": self.statistic,
+            "before": self.before,
+            "regions": list(self.regions),
+        }
+
+
+def observation_features(sonar_means: np.ndarray, class_shares: np.ndarray, classes: tuple[str, ...]) -> dict:
+    """An episode's observation summary as named features (the observation streams)."""
+    out = {"sonar_mean": float(np.mean(sonar_means))}
+    out.update({f"camera_{c}": float(s) for c, s in zip(classes, class_shares, strict=True)})
+    return out
+
+
+class DriftMonitor:
+    """A detector per stream; ``observe_*`` feed one episode's values and return the alarms they raised."""
+
+    def __init__(self, cfg: Any, regions: tuple[str, ...]) -> None:
+        self.cfg = cfg
+        self.regions = tuple(regions)
+        self.streams = str(getattr(cfg.streams, "value", cfg.streams))
+        self.detectors: dict[str, Any] = {}
+        self.alarms: list[Alarm] = []
+        self.lo, self.hi = np.inf, -np.inf  # the running range of the returns
+
+    def scaled_return(self, value: float) -> float:
+        """A return in [0, 1] of the running range of every return seen (0.5 while the range is empty)."""
+        self.lo, self.hi = min(self.lo, value), max(self.hi, value)
+        return 0.5 if self.hi <= self.lo else float((value - self.lo) / (self.hi - self.lo))
+
+    @property
+    def enabled(self) -> bool:
+        return detector_kind(self.cfg) != "none"
+
+    def _feed(self, stream: str, value: float, episode: int, regions: tuple[str, ...], drops_only: bool):
+        if not self.enabled or not np.isfinite(value):
+            return None
+        det = self.detectors.get(stream)
+        if det is None:
+            det = self.detectors[stream] = make_detector(self.cfg, "down" if drops_only else "both")
+        before = _level(det)
+        det.update(float(value))
+        if not det.drift_detected:
+            return None
+        after = _level(det)
+        if drops_only and detector_kind(self.cfg) == "adwin" and not (after < before):
+            return None  # ADWIN is two-sided: a rise of the returns is learning
+        alarm = Alarm(int(episode), stream, after, before, regions)
+        self.alarms.append(alarm)
+        return alarm
+
+    def observe_observations(self, features: dict[str, float], episode: int) -> list[Alarm]:
+        if self.streams not in ("both", "observations"):
+            return []
+        out = [
+            self._feed(f"obs:{k}", float(np.clip(v, 0.0, 1.0)), episode, self.regions, False)
+            for k, v in features.items()
+        ]
+        return [a for a in out if a is not None]
+
+    def observe_return(self, region: str, value: float, episode: int) -> list[Alarm]:
+        if self.streams not in ("both", "returns"):
+            return []
+        a = self._feed(f"return:{region}", self.scaled_return(float(value)), episode, (region,), True)
+        return [] if a is None else [a]
+
+    def reset_stream(self, stream: str) -> None:
+        """Forget a stream's history (after its alarm was acted on, the new regime starts afresh)."""
+        self.detectors.pop(stream, None)
+
+
+def detection_delays(moves: list[int], alarms: list[int], horizon: int) -> tuple[list[int], int]:
+    """Per true change (the first protocol episode of a new layout), the episodes to the first alarm at or after
+    it and before the next change (or ``horizon`` episodes after it); returns (delays, missed changes)."""
+    delays, missed = [], 0
+    ends = [*moves[1:], None]
+    for m, nxt in zip(moves, ends, strict=True):
+        stop = m + horizon if nxt is None else min(nxt, m + horizon)
+        hit = [a for a in alarms if m <= a < stop]
+        if hit:
+            delays.append(int(hit[0] - m))
+        else:
+            missed += 1
+    return delays, missed
+
+
+def false_alarms_per_100(alarms: list[int], episodes: int) -> float:
+    """Alarms per 100 episodes in a world that did not change (the stationary group)."""
+    return 100.0 * len(alarms) / max(int(episodes), 1)

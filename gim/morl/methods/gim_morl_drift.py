@@ -1,0 +1,190 @@
+"""Drift-aware GIM-MORL (the paper's future work; the project's extension, not the paper's method).
+
+GIM-MORL plus :class:`gim.morl.drift.DriftMonitor` on two kinds of stream
+(each protocol episode's observation summary; the served policy's scalarised
+return per preference region).  An alarm on a region (a return stream), or
+on every region (an observation stream: the world looks different):
+
+1. the robustness windows of the affected regions are emptied (the stored
+   steppingstone's and, if it serves there, the current policy's), so beta is
+   recomputed on returns from after the drift;
+2. the preference explorer's competence-progress estimates of the
+   preferences in those regions are reset (Q-values, last error, visits), so
+   it revisits them first;
+3. a region whose policy, once it has ``drift.recheck`` post-alarm returns, is
+   less robust than its stored policy was before the alarm has lost its
+   robustness: it is not stored back, and RFPB bootstraps that region again
+   (from a neighbour, or afresh over the skill library);
+4. each alarm is recorded (``drift.json`` in the run folder: protocol episode,
+   stream, the detector's level before and after, regions).
+
+``method.drift.detector=none`` is the paper's GIM-MORL exactly.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+from gim.morl.drift import Alarm, DriftMonitor, observation_features
+from gim.morl.hddpg import SkillExecution
+from gim.morl.methods.gim_morl import GIMMORL
+from gim.morl.rfpb import region_name
+
+
+class ObservationStream(gym.Wrapper):
+    """Per finished episode: the mean depth the camera sees from the start pose (the start is the same in every
+    episode up to a small heading jitter, so this changes with the layout), the mean proximity reading, and each
+    object class's share of camera columns over the episode."""
+
+    def __init__(self, env: gym.Env) -> None:
+        super().__init__(env)
+        from gim.envs.sim import OBJECT_CLASSES
+
+        self.classes = OBJECT_CLASSES
+        self.finished: list[dict[str, float]] = []
+        self._clear()
+
+    def _clear(self) -> None:
+        self._sonar: list[float] = []
+        self._start: dict[str, float] = getattr(self, "_start", {})
+        self._shares = np.zeros(len(self.classes))
+        self._n = 0
+
+    def reset(self, **kwargs):
+        self._clear()
+        out = self.env.reset(**kwargs)
+        frame = self.env.unwrapped.last_frame  # the view from the start pose: the same within a layout
+        depth = self.env.unwrapped.camera.max_depth
+        self._start = {"start_depth": float(np.mean(frame.depth)) / depth} if frame is not None else {}
+        return out
+
+    def step(self, action):
+        out = self.env.step(action)
+        u = self.env.unwrapped
+        self._sonar.append(float(np.mean(u.last_sensors)))
+        cls = np.asarray(u.last_frame.cls)
+        seen = cls[cls >= 0]
+        self._shares += np.bincount(seen, minlength=len(self.classes))[: len(self.classes)] / max(len(cls), 1)
+        self._n += 1
+        if out[2] or out[3]:
+            feats = observation_features(np.array(self._sonar), self._shares / self._n, self.classes)
+            self.finished.append({**self._start, **feats})
+            self._clear()
+        return out
+
+    def pop(self) -> list[dict[str, float]]:
+        out, self.finished = self.finished, []
+        return out
+
+
+class DriftAwareGIMMORL(GIMMORL):
+    """GIM-MORL whose alarms reopen the preference regions the world's change affected."""
+
+    name = "gim_morl_drift"
+
+    def __init__(self, cfg, env, seed, library=None) -> None:
+        super().__init__(cfg, env, seed, library)
+        self.drift_cfg = cfg.method.drift
+        self.region_of_name = {region_name(g): g for g in self.store.order}
+        self.monitor = DriftMonitor(self.drift_cfg, tuple(self.region_of_name))
+        self.pre_drift_beta: dict[str, float] = {}  # region -> its stored policy's beta before the alarm
+        self.history: list[dict] = []  # every value fed to the detectors, in order (to rebuild them on resume)
+        self.events: list[dict] = []  # alarms and what they did
+
+    def make_env(self):
+        self.obs_stream = ObservationStream(self.recorder)
+        pref = np.full(self.n_objectives, 1.0 / self.n_objectives)
+        m = self.cfg.method
+        return SkillExecution(self.obs_stream, self.library, pref, int(m.skill_steps), float(m.ddpg.gamma))
+
+    # -- the streams ------------------------------------------------------
+    def _learn(self, episodes: int, seed: int):
+        self.obs_stream.pop()
+        records = super()._learn(episodes, seed)
+        summaries = self.obs_stream.pop()
+        region = region_name(self.store.region_of(self.last_preference))
+        for rec, feats in zip(records, summaries, strict=True):
+            value = float(np.dot(self.last_preference, rec.vector_return))
+            self.history.append({"episode": rec.episode, "region": region, "return": value, "obs": feats})
+            alarms = self.monitor.observe_observations(feats, rec.episode)
+            alarms += self.monitor.observe_return(region, value, rec.episode)
+            for a in alarms:
+                self._act(a)
+        return records
+
+    def _act(self, alarm: Alarm) -> None:
+        """Empty the affected regions' windows and reset the explorer there (points 1 and 2)."""
+        current_region = region_name(self.store.region_of(self.last_preference))
+        for name in alarm.regions:
+            g = self.region_of_name[name]
+            stored = self.store.policies.get(g)
+            if stored is not None:
+                if np.isfinite(stored.beta):
+                    self.pre_drift_beta[name] = stored.beta
+                stored.returns = []
+            if name == current_region and self.current is not None:
+                if name not in self.pre_drift_beta and np.isfinite(self.current.beta):
+                    self.pre_drift_beta[name] = self.current.beta
+                self.current.returns = []
+            arms = [i for i, p in enumerate(self.explorer.preferences) if self.store.region_of(p) == g]
+            ex = self.explorer
+            ex.q[:, arms] = ex.p.q_init
+            ex.last_error[arms] = np.nan
+            ex.visits[arms] = 0
+            ex.latest[arms] = np.nan
+        self.events.append({"event": "alarm", **alarm.as_dict()})
+
+    def _switch(self, preference: np.ndarray, seed: int) -> None:
+        """Point 3: an outgoing policy that lost its robustness after an alarm is not stored back."""
+        if self.current is not None and self.last_preference is not None:
+            name = region_name(self.store.region_of(self.last_preference))
+            recheck = int(self.drift_cfg.recheck)
+            if name in self.pre_drift_beta and len(self.current.returns) >= recheck:
+                before = self.pre_drift_beta.pop(name)
+                if self.current.beta < before:
+                    self.store.policies.pop(self.region_of_name[name], None)
+                    self.events.append(
+                        {
+                            "event": "dropped",
+                            "region": name,
+                            "episode": self.recorder.episode - 1,
+                            "beta_before": before,
+                            "beta_after": self.current.beta,
+                        }
+                    )
+                    self.current = None
+        super()._switch(preference, seed)
+
+    # -- records and resume -----------------------------------------------
+    def _drift_state(self) -> dict:
+        return {"history": self.history, "events": self.events, "pre_drift_beta": self.pre_drift_beta}
+
+    def save(self, folder: Path) -> None:
+        super().save(folder)
+        (folder / "drift.json").write_text(json.dumps(self._drift_state()))
+
+    def load(self, folder: Path) -> None:
+        super().load(folder)
+        state = json.loads((folder / "drift.json").read_text())
+        self.history, self.events = state["history"], state["events"]
+        self.pre_drift_beta = {k: float(v) for k, v in state["pre_drift_beta"].items()}
+        # the detectors are rebuilt by feeding them the same values again (their alarms were acted on already)
+        self.monitor = DriftMonitor(self.drift_cfg, tuple(self.region_of_name))
+        for h in self.history:
+            self.monitor.observe_observations(h["obs"], h["episode"])
+            self.monitor.observe_return(h["region"], h["return"], h["episode"])
+
+    def write_records(self, folder) -> None:
+        detector = getattr(self.drift_cfg.detector, "value", self.drift_cfg.detector)
+        alarms = [e for e in self.events if e["event"] == "alarm"]
+        out = {
+            "detector": str(detector),
+            "alarms": alarms,
+            "events": self.events,
+            "returns": [{k: h[k] for k in ("episode", "region", "return")} for h in self.history],
+        }
+        (Path(folder) / "drift.json").write_text(json.dumps(out, indent=1))

@@ -1,0 +1,139 @@
+"""Drift-aware GIM-MORL (the project's extension): river's detectors on seeded streams with and without a change,
+and the chain layout move -> alarm -> emptied windows -> the explorer revisiting the region, in a smoke run."""
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from gim.config import compose
+from gim.morl.drift import DriftMonitor, detection_delays, false_alarms_per_100
+
+
+@pytest.fixture
+def smoke_library(tmp_path):
+    """A real skill library of constant skills (``conftest.constant_library``)."""
+    from conftest import constant_library
+
+    constant_library(tmp_path)
+    return tmp_path / "lib"
+
+
+def _returns(monitor, values):
+    return [a for i, v in enumerate(values) for a in monitor.observe_return("[medium, medium]", float(v), i)]
+
+
+@pytest.mark.parametrize("detector, bound", [("adwin", 70), ("page_hinkley", 50)])
+def test_a_drop_of_the_returns_is_found_within_the_stated_bound_and_a_steady_stream_raises_none(detector, bound):
+    """Returns N(-50, 5), then from episode 100 N(-80, 5) (a drop of 6 standard deviations), 20 seeded streams.
+    The bound is measured over 50 seeds with the default parameters: ADWIN (delta 0.05) found the drop after a
+    median 34 and at most 69 episodes and missed one stream of 50 (so at most one of these 20); Page-Hinkley
+    (threshold 8) after a median 16, at most 50.  ADWIN, the default, raises no alarm on the same stream without
+    the change (300 episodes) nor on one that rises instead (learning); Page-Hinkley raised 0.07 false alarms per
+    100 episodes there, so it is only held to the bound."""
+    cfg = compose(["method=gim_morl_drift", f"method.drift.detector={detector}"]).method.drift
+    missed = 0
+    for seed in range(20):
+        rng = np.random.default_rng(seed)
+        stream = np.r_[rng.normal(-50, 5, 100), rng.normal(-80, 5, 100)]
+        alarms = [a for a in _returns(DriftMonitor(cfg, ("[medium, medium]",)), stream) if a.episode >= 100]
+        missed += not alarms
+        if alarms:
+            assert alarms[0].episode - 100 <= bound and alarms[0].statistic < alarms[0].before, seed
+        if detector == "adwin":
+            assert _returns(DriftMonitor(cfg, ("[medium, medium]",)), stream[:100]) == []
+            assert _returns(DriftMonitor(cfg, ("[medium, medium]",)), rng.normal(-50, 5, 300)) == []
+            assert _returns(DriftMonitor(cfg, ("[medium, medium]",)), stream[::-1]) == []
+    assert missed <= 1  # ADWIN missed 1 stream of 50 (here: seed 18), Page-Hinkley none
+
+
+def test_an_observation_stream_alarms_on_any_change_and_affects_every_region():
+    rng = np.random.default_rng(0)
+    m = DriftMonitor(compose(["method=gim_morl_drift"]).method.drift, ("a", "b"))
+    alarms = []
+    for i in range(80):
+        share = rng.normal(0.1 if i < 40 else 0.5, 0.03)  # objects come into view
+        alarms += m.observe_observations({"camera_treasure": float(share)}, i)
+    assert alarms and alarms[0].episode >= 40 and alarms[0].stream == "obs:camera_treasure"
+    assert alarms[0].regions == ("a", "b")
+    none = compose(["method=gim_morl_drift", "method.drift.detector=none"]).method.drift
+    assert DriftMonitor(none, ("a",)).observe_observations({"x": 1.0}, 0) == []
+
+
+def test_delays_misses_and_false_alarms_against_a_hand_computed_case():
+    # changes at 10, 20, 30; alarms at 3 (before any change), 12, 13, 35 (the 30 one comes late but before 30 + 10)
+    delays, missed = detection_delays([10, 20, 30], [3, 12, 13, 35], horizon=10)
+    assert delays == [2, 5] and missed == 1  # the change at 20 has no alarm before 30
+    assert false_alarms_per_100([4, 50, 90], 300) == 1.0
+
+
+def test_an_alarm_empties_the_regions_windows_the_explorer_revisits_it_and_a_weaker_policy_is_dropped(smoke_library):
+    """What an alarm does, on a real smoke TS env and method.  The alarm comes from the method's own ADWIN, fed
+    (after three real training blocks) a seeded return stream that drops in region [low, high]: the smoke run is too
+    short for a real layout move to be found (the seeded streams above check detection)."""
+    from gim.envs import make_env
+    from gim.morl.methods.gim_morl_drift import DriftAwareGIMMORL
+    from gim.skills.library import SkillLibrary
+
+    cfg = compose(["method=gim_morl_drift", "stationary=false", "env.nonstationary.every_episodes=3"])
+    m = DriftAwareGIMMORL(cfg, make_env(cfg), 0, SkillLibrary.load(smoke_library))
+    for b in range(3):  # smoke: 3 candidate preferences (w1 = 0, 0.5, 1), one per region; each tried once
+        m.train_block(b, 1)
+    region = "[low, high]"
+    g = m.region_of_name[region]
+    arms = [i for i, p in enumerate(m.explorer.preferences) if m.store.region_of(p) == g]
+    assert m.store.policies.get(g) is not None and all(m.explorer.visits[arms] > 0)
+    m.store.policies[g].returns = [-10.0, -12.0, -11.0]
+    rng = np.random.default_rng(0)
+    alarms = []
+    for i, v in enumerate(np.r_[rng.normal(-50, 5, 100), rng.normal(-80, 5, 100)]):
+        for a in m.monitor.observe_return(region, float(v), 3 + i):
+            m._act(a)
+            alarms.append(a)
+    assert alarms and alarms[0].regions == (region,)
+    assert m.store.policies[g].returns == [] and m.pre_drift_beta[region] == pytest.approx(
+        -11.0 - np.std([-10, -12, -11])
+    )
+    assert all(m.explorer.visits[arms] == 0) and all(np.isnan(m.explorer.latest[arms]))
+    pref, _ = m.train_block(3, 1)  # the explorer revisits the region at once (its arms are untried again)
+    assert m.store.region_of(pref) == g
+    m.current.returns = [-100.0, -100.0, -100.0]  # after the alarm, this region's policy does worse than before
+    m.train_block(4, 1)  # switching away: it lost its robustness, so it is not stored back
+    assert g not in m.store.policies and region not in m.pre_drift_beta
+    assert [e["event"] for e in m.events][-1] == "dropped" and m.events[0]["stream"] == f"return:{region}"
+    m.close()
+
+
+def test_a_smoke_non_stationary_run_records_its_streams_and_alarms(tmp_path, monkeypatch, smoke_library):
+    from gim.morl.protocol import run_protocol
+
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path}/mlflow.db")
+    cfg = compose(
+        [
+            "method=gim_morl_drift",
+            "stationary=false",
+            f"runs_dir={tmp_path}",
+            f"skills={smoke_library}",
+            "env.nonstationary.every_episodes=8",
+        ]
+    )
+    run_protocol(cfg, progress=False)
+    run = tmp_path / "morl" / "ts" / "nonstationary" / "gim_morl_drift" / "seed0"
+    drift = json.loads((run / "drift.json").read_text())
+    episodes = pd.read_csv(run / "episodes.csv")
+    assert drift["detector"] == "adwin" and [r["episode"] for r in drift["returns"]] == episodes.episode.tolist()
+    assert all(set(a) >= {"episode", "stream", "statistic", "before", "regions"} for a in drift["alarms"])
+
+
+def test_detector_none_is_the_papers_gim_morl(tmp_path, monkeypatch, smoke_library):
+    from gim.morl.protocol import run_protocol
+
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path}/mlflow.db")
+    common = ["stationary=false", f"skills={smoke_library}", "env.nonstationary.every_episodes=3"]
+    a = run_protocol(compose(["method=gim_morl", f"runs_dir={tmp_path}/a", *common]), progress=False)
+    b = run_protocol(
+        compose(["method=gim_morl_drift", "method.drift.detector=none", f"runs_dir={tmp_path}/b", *common]),
+        progress=False,
+    )
+    assert a["median_scalarised"] == b["median_scalarised"] and a["sum_of_median_rewards"] == b["sum_of_median_rewards"]
