@@ -363,12 +363,15 @@ def report(
 def reproduce_cmd(
     overrides: Overrides = None,
     launcher: Annotated[str, typer.Option("--launcher", help="Hydra launcher: joblib, submitit_local, ...")] = "joblib",
+    extensions: Annotated[
+        bool, typer.Option("--extensions", help="also run the project's methods beyond the paper (drift-aware)")
+    ] = False,
 ) -> None:
     """The whole paper: skills (GIME, random), every method x scenario x group x seed, then the report."""
     from gim.reproduce import reproduce
 
     overrides = list(overrides or [])
-    reproduce(overrides, launcher)
+    reproduce(overrides, launcher, extensions)
     runs = next((o.split("=", 1)[1] for o in overrides if o.startswith("runs_dir=")), None)
     n = int(__import__("gim.config", fromlist=["compose"]).compose(overrides).budget.seeds)
     report(

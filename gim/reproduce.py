@@ -22,7 +22,7 @@ from omegaconf import DictConfig
 from gim.config import compose
 from gim.envs.scenarios import scenarios
 from gim.launch import run_sweep
-from gim.morl.methods import methods
+from gim.morl.methods import methods, registry
 
 
 def finished_runs(runs_dir: str | Path, kinds: tuple[str, ...], seeds: int, marker: str) -> int:
@@ -42,24 +42,30 @@ def skills_job(cfg: DictConfig) -> dict:
     return out
 
 
+def swept_methods(extensions: bool = False) -> tuple[str, ...]:
+    """The methods ``gim reproduce`` runs: the paper's and the floors, and the project's extensions when asked."""
+    return tuple(m for m in methods() if registry()[m].role != "extension" or extensions)
+
+
 def morl_job(cfg: DictConfig) -> dict:
     from gim.morl.protocol import run_protocol
 
     out = run_protocol(cfg, progress=False)
-    names = methods()
+    names = swept_methods(extensions=registry()[cfg.method.name].role == "extension")
     n = finished_runs(Path(cfg.runs_dir) / "morl", names, int(cfg.budget.seeds), "summary.json")
     total = len(names) * len(scenarios()) * 2 * int(cfg.budget.seeds)
     print(f"[reproduce] phase 2: {n} of {total} method runs finished", file=sys.stderr)
     return out
 
 
-def reproduce(overrides: list[str], launcher: str = "joblib") -> None:
-    """Run every stage; ``overrides`` apply to all of them (e.g. budget=default)."""
+def reproduce(overrides: list[str], launcher: str = "joblib", extensions: bool = False) -> None:
+    """Run every stage; ``overrides`` apply to all of them (e.g. budget=default); ``extensions`` adds the
+    project's own methods beyond the paper (drift-aware GIM-MORL) to phase 2."""
     cfg = compose(overrides)
     n = int(cfg.budget.seeds)
     seeds = ",".join(str(s) for s in range(n))
     common = [*overrides, f"hydra/launcher={launcher}"]
-    names = methods()
+    names = swept_methods(extensions)
     print(
         f"[reproduce] budget {cfg.budget.name}: {n} seeds; phase 1 = {2 * n} runs, "
         f"phase 2 = {len(names) * len(scenarios()) * 2 * n} runs ({', '.join(names)}) on {', '.join(scenarios())}",

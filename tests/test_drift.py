@@ -137,3 +137,27 @@ def test_detector_none_is_the_papers_gim_morl(tmp_path, monkeypatch, smoke_libra
         progress=False,
     )
     assert a["median_scalarised"] == b["median_scalarised"] and a["sum_of_median_rewards"] == b["sum_of_median_rewards"]
+
+
+def test_the_reports_extension_tables_on_hand_made_records(tmp_path):
+    from gim.evaluation.extension import detection_table, reward_comparison
+
+    rows = [
+        {"method": m, "scenario": "ts", "group": "nonstationary", "seed": s, "sum_median": base + s, "hv": 0.5}
+        for s in range(10)
+        for m, base in (("gim_morl", -100.0), ("gim_morl_drift", -90.0))
+    ]
+    comp = reward_comparison(pd.DataFrame(rows), "gim_morl_drift", [("nonstationary", "ts"), ("stationary", "ts")])
+    (r,) = comp["sum_median"]  # the stationary cell has no runs
+    assert r["wins"] == 10 and r["hl"] == 10.0 and r["p_holm"] == pytest.approx(0.001953125)
+    assert r["verdict"] == "reproduced"  # better than GIM-MORL on every seed
+    assert comp["hv"][0]["verdict"] == "untestable"  # every difference 0
+    run = tmp_path / "morl" / "ts" / "nonstationary" / "gim_morl_drift" / "seed0"
+    run.mkdir(parents=True)
+    layouts = [0] * 10 + [1] * 10 + [2] * 10  # moves at episodes 10 and 20
+    pd.DataFrame({"episode": range(30), "layout": layouts}).to_csv(run / "episodes.csv", index=False)
+    alarms = [{"episode": e, "stream": "return:x", "statistic": 0.1, "before": 0.5, "regions": ["x"]} for e in (4, 13)]
+    returns = [{"episode": e, "region": "x", "return": -1.0} for e in range(30)]
+    (run / "drift.json").write_text(json.dumps({"detector": "adwin", "alarms": alarms, "returns": returns}))
+    (row,) = detection_table(tmp_path, "gim_morl_drift", ["ts"])
+    assert row["moves"] == 2 and row["missed"] == 1 and row["delay_mean"] == 3.0  # 13 - 10; the move at 20 missed

@@ -153,6 +153,66 @@ def _phase1(sk: pd.DataFrame, curves: pd.DataFrame, figs: dict, missing: list[st
     return md + [""]
 
 
+def _extension_section(df, runs, figs) -> list[str]:
+    """The project's extensions (``role: extension``) against GIM-MORL, and their drift detection: not the paper's."""
+    from gim.evaluation import extension
+
+    md: list[str] = []
+    for ext in [m for m in registered("extension") if m in set(df.method)]:
+        md += [
+            f"## Beyond the paper: {LABEL[ext]} against GIM-MORL (the project's extension, not the paper's claim)",
+            "",
+            "Paired by seed, two-sided Wilcoxon, Holm over this extension's own family (every scenario x group of "
+            'one metric); the verdict reads "better than GIM-MORL" by the report\'s rules.',
+            "",
+            "| group | scenario | metric | mean ext. | mean GIM-MORL | Holm p (attainable) | HL [95 % CI] | A12 "
+            "| verdict | why |",
+            "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        ]
+        cells = [(g, s) for g in GROUPS for s in report_scenarios(df)]
+        comp = extension.reward_comparison(df, ext, cells)
+        for col, name in (("sum_median", "sum of median rewards"), ("hv", "normalised HV")):
+            for r in comp[col]:
+                md.append(
+                    f"| {GROUP_LABEL[r['group']]} | {scenario_label(r['scenario'])} | {name} | "
+                    f"{_fmt(r['mean_ours'], 3)} | {_fmt(r['mean_theirs'], 3)} | {_fmt(r['p_holm'], 3)} "
+                    f"({_fmt(r['attainable_p'], 3)}) | {_fmt(r['hl'], 3)} [{_fmt(r['hl_low'], 3)}, "
+                    f"{_fmt(r['hl_high'], 3)}] | {_fmt(r['a12'])} | {r['verdict']} | {r['reason']} |"
+                )
+        rows = extension.detection_table(runs, ext, report_scenarios(df))
+        md += [
+            "",
+            "Drift detection (`drift.json`): per layout move, the episodes until the first alarm before the next "
+            "move; missed moves; alarms per 100 episodes where nothing moves (stationary: all false).  Mean ± std "
+            "over seeds.",
+            "",
+            "| group | scenario | seeds | layout moves | missed | delay (episodes) | false alarms / 100 "
+            "| alarms / run |",
+            "| --- | --- | --- | --- | --- | --- | --- | --- |",
+        ]
+        for r in rows:
+            delay = "n/a" if np.isnan(r["delay_mean"]) else f"{_fmt(r['delay_mean'], 1)} ± {_fmt(r['delay_std'], 1)}"
+            false = (
+                "n/a"
+                if np.isnan(r["false_per_100_mean"])
+                else f"{_fmt(r['false_per_100_mean'], 2)} ± {_fmt(r['false_per_100_std'], 2)}"
+            )
+            md.append(
+                f"| {GROUP_LABEL[r['group']]} | {scenario_label(r['scenario'])} | {len(r['seeds'])} | {r['moves']} | "
+                f"{r['missed']} | {delay} | {false} | {_fmt(r['alarms_per_seed'], 1)} |"
+            )
+            key = f"drift_{r['scenario']}_{r['group']}"
+            figs[key] = extension.stream_figure(r, scenario_label(r["scenario"]))
+        if not rows:
+            md.append("| (no run folder with drift.json: pass --runs) | | | | | | | |")
+        md += (
+            [""]
+            + [f"![drift {r['scenario']} {r['group']}](figures/drift_{r['scenario']}_{r['group']}.png)" for r in rows]
+            + [""]
+        )
+    return md
+
+
 def _scenario_table(df, group, methods, stats, dropped) -> list[str]:
     md = [
         "| scenario | method | sum of median rewards | normalised HV | SMR: Holm p (attainable) | SMR: HL [95 % CI] "
@@ -331,6 +391,7 @@ def build_report(
         md += _floor_table(learnt, df, floors)
         claims += phase2_claims(df, stats, learnt, paper, LABEL)
         claims += floor_checks(learnt, LABEL)
+        md += _extension_section(df, runs, figs)
     md += ["## Missing methods and runs", ""]
     md += [f"- {m}" for m in missing] if missing else ["None: every expected method and seed is present."]
     md += [f"- {d}" for d in dropped]

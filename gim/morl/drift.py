@@ -158,7 +158,7 @@ def detection_delays(moves: list[int], alarms: list[int], horizon: int) -> tuple
     """Per true change (the first protocol episode of a new layout), the episodes to the first alarm at or after
     it and before the next change (or ``horizon`` episodes after it); returns (delays, missed changes)."""
     delays, missed = [], 0
-    ends = [*moves[1:], None]
+    ends = [*moves[1:], None] if moves else []
     for m, nxt in zip(moves, ends, strict=True):
         stop = m + horizon if nxt is None else min(nxt, m + horizon)
         hit = [a for a in alarms if m <= a < stop]

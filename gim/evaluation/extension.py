@@ -1,0 +1,129 @@
+"""The project's extension beyond the paper (drift-aware GIM-MORL): its comparison with GIM-MORL and how well its
+detector finds the layout moves.  Pure functions over tables and run folders; not the paper's claims.
+
+- **Reward**: per scenario and group, the extension against GIM-MORL on the sum of median rewards and on the
+  normalised hypervolume, paired by seed (two-sided Wilcoxon), Holm-adjusted over the extension's own family
+  (every scenario x group cell of one metric), with the attainable p, Hodges-Lehmann and A12, and one verdict per
+  cell by the report's rules ("better than GIM-MORL").
+- **Detection** (``drift.json`` of each run): in the non-stationary group, per layout move (the first protocol
+  episode of a new layout), the episodes until the first alarm before the next move (the delay), and the moves no
+  alarm followed (missed); in the stationary group, where nothing moves, every alarm is false: alarms per 100
+  episodes.  Mean and standard deviation over seeds.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from gim.evaluation.records import per_seed
+from gim.evaluation.stats import ALPHA, holm, paired_wilcoxon
+from gim.evaluation.verdicts import significance_verdict
+from gim.morl.drift import detection_delays, false_alarms_per_100
+
+OURS = "gim_morl"
+
+
+def reward_comparison(df: pd.DataFrame, ext: str, cells: list[tuple[str, str]]) -> dict[str, list[dict]]:
+    """Per metric: one row per (group, scenario) cell with both methods' runs; Holm over the cells of a metric."""
+    out: dict[str, list[dict]] = {}
+    for col in ("sum_median", "hv"):
+        rows = []
+        for group, scen in cells:
+            a, b = per_seed(df, ext, scen, group, col), per_seed(df, OURS, scen, group, col)
+            if a and b:
+                rows.append({"group": group, "scenario": scen, "method": "GIM-MORL", **paired_wilcoxon(a, b)})
+        for r, p in zip(rows, holm([r["p"] for r in rows]), strict=True):
+            r["p_holm"] = p
+        for r, p in zip(rows, holm([r["min_p"] for r in rows]), strict=True):
+            r["attainable_p"], r["can_reach_005"] = p, p < ALPHA
+        for r in rows:
+            v = significance_verdict([r])
+            r["verdict"], r["reason"] = v.verdict, v.reason
+        out[col] = rows
+    return out
+
+
+def run_detection(run: Path) -> dict | None:
+    """One run folder's alarms against its layout moves (None without ``drift.json``)."""
+    path = run / "drift.json"
+    if not path.is_file():
+        return None
+    drift = json.loads(path.read_text())
+    episodes = pd.read_csv(run / "episodes.csv")
+    alarms = sorted({int(a["episode"]) for a in drift["alarms"]})
+    first = episodes.groupby("layout").episode.min().sort_values().tolist()
+    moves = [int(e) for e in first[1:]]
+    horizon = int(np.diff(first).min()) if len(first) > 1 else len(episodes)
+    delays, missed = detection_delays(moves, alarms, horizon)
+    return {
+        "alarms": alarms,
+        "moves": moves,
+        "delays": delays,
+        "missed": missed,
+        "episodes": len(episodes),
+        "false_per_100": false_alarms_per_100(alarms, len(episodes)) if not moves else float("nan"),
+        "returns": drift["returns"],
+    }
+
+
+def detection_table(runs: Path | None, ext: str, scenarios: list[str]) -> list[dict]:
+    """Per scenario and group: detection over the seeds whose runs kept ``drift.json``."""
+    rows: list[dict] = []
+    if runs is None:
+        return rows
+    for scen in scenarios:
+        for group in ("stationary", "nonstationary"):
+            found = {}
+            for seed_dir in sorted((Path(runs) / "morl" / scen / group / ext).glob("seed*")):
+                d = run_detection(seed_dir)
+                if d is not None:
+                    found[int(seed_dir.name[4:])] = d
+            if not found:
+                continue
+            per_seed_delay = [np.mean(d["delays"]) for d in found.values() if d["delays"]]
+            moves = sum(len(d["moves"]) for d in found.values())
+            rows.append(
+                {
+                    "scenario": scen,
+                    "group": group,
+                    "seeds": sorted(found),
+                    "moves": moves,
+                    "missed": sum(d["missed"] for d in found.values()),
+                    "delay_mean": float(np.mean(per_seed_delay)) if per_seed_delay else float("nan"),
+                    "delay_std": float(np.std(per_seed_delay)) if per_seed_delay else float("nan"),
+                    "false_per_100_mean": float(np.mean([d["false_per_100"] for d in found.values()]))
+                    if group == "stationary"
+                    else float("nan"),
+                    "false_per_100_std": float(np.std([d["false_per_100"] for d in found.values()]))
+                    if group == "stationary"
+                    else float("nan"),
+                    "alarms_per_seed": float(np.mean([len(d["alarms"]) for d in found.values()])),
+                    "example": found[min(found)],
+                    "example_seed": min(found),
+                }
+            )
+    return rows
+
+
+def stream_figure(row: dict, label: str) -> bytes:
+    """The served policy's scalarised return per episode (one seed), the true layout moves and the alarms."""
+    from gim.evaluation.figures import _plt, _png
+
+    plt = _plt()
+    ex = row["example"]
+    fig, ax = plt.subplots(figsize=(9, 3))
+    ret = pd.DataFrame(ex["returns"])
+    ax.plot(ret.episode, ret["return"], lw=0.8, color="#4c72b0", label="scalarised return")
+    for k, m in enumerate(ex["moves"]):
+        ax.axvline(m, color="#999", lw=0.6, ls="--", label="layout move" if k == 0 else None)
+    if ex["alarms"]:
+        y = np.interp(ex["alarms"], ret.episode, ret["return"])
+        ax.scatter(ex["alarms"], y, color="#c44e52", zorder=3, s=18, label="alarm")
+    ax.set_title(f"{label} ({row['group']}), seed {row['example_seed']}: returns, layout moves and alarms")
+    ax.set_xlabel("protocol episode")
+    ax.legend(loc="lower right", fontsize=7)
+    return _png(fig)
