@@ -156,8 +156,8 @@ def test_the_test_schedule_is_the_paper_table_in_order():
     [
         (
             "method=nsga",
-            "gim: error: unknown method 'nsga'; valid choices: gim_morl, im_morl, ols, random_actions, "
-            "random_skills, tlo",
+            "gim: error: unknown method 'nsga'; valid choices: gim_morl, gim_morl_drift, im_morl, ols, "
+            "random_actions, random_skills, tlo",
         ),
         (
             "protocol.test_preferences=[[0.5,0.6]]",
