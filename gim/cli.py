@@ -19,10 +19,14 @@ app = typer.Typer(add_completion=False, no_args_is_help=True, help=__doc__.split
 envs_app = typer.Typer(no_args_is_help=True, help="The PyBullet robot envs: list them, look at a layout.")
 skills_app = typer.Typer(no_args_is_help=True, help="Phase 1: the generic skills and their samplers.")
 morl_app = typer.Typer(no_args_is_help=True, help="Phase 2: policy coverage sets on the scenarios.")
+lifelong_app = typer.Typer(
+    no_args_is_help=True, help="Beyond the paper: one robot in one world; a drift alarm starts phase 2 by itself."
+)
 bench_app = typer.Typer(help="Speed benchmarks, printed as JSON.", invoke_without_command=True)
 app.add_typer(envs_app, name="envs")
 app.add_typer(skills_app, name="skills")
 app.add_typer(morl_app, name="morl")
+app.add_typer(lifelong_app, name="lifelong")
 app.add_typer(bench_app, name="bench")
 
 Overrides = Annotated[list[str] | None, typer.Argument(help="Hydra overrides, key=value")]
@@ -357,6 +361,27 @@ def report(
     for c in result["claims"]:
         why = f"; {c['reason']}" if c["reason"] else ""
         typer.echo(f"  {c['verdict']}: {c['claim']} ({c['measured']}{why})")
+
+
+@lifelong_app.command("run")
+def lifelong_run_cmd(overrides: Overrides = None) -> None:
+    """Skills in the static arena until the scenario's objects appear (lifelong.appear_episode), phase 2 (GIM-MORL
+    with the library so far) from the drift detector's first alarm after that; writes
+    runs/lifelong/<scenario>/seed<N>/lifelong.json (appearance, alarm, delay, phase 2's result)."""
+    from gim.config import compose
+    from gim.lifelong import lifelong_run
+
+    overrides = list(overrides or [])
+    r = lifelong_run(compose(overrides), overrides)
+    if r["alarm_episode"] is None:
+        typer.echo(f"objects appeared at episode {r['appear_episode']}; no alarm by episode {r['phase1_episodes']}: "
+                   "phase 2 never started")
+    else:
+        typer.echo(
+            f"objects appeared at episode {r['appear_episode']}; alarm at {r['alarm_episode']} "
+            f"({r['alarm_stream']}, delay {r['delay']}); phase 2 ({r['phase2']['method']}): sum of median rewards "
+            f"{r['phase2']['sum_of_median_rewards']:.2f}"
+        )
 
 
 @app.command("reproduce")

@@ -290,6 +290,8 @@ class DriftConfig:
     ph_delta: float = 0.005  # Page-Hinkley's tolerated drift of the mean
     ph_threshold: float = 8.0  # Page-Hinkley's alarm threshold (streams are in [0, 1]; 8: 0.07 false alarms / 100)
     recheck: int = 3  # post-alarm returns after which a stored policy that lost robustness is dropped
+    # the observation features watched (gim.morl.drift.EpisodeSummary's names); empty: all of them
+    features: list[str] = field(default_factory=list)
 
 
 @dataclass
@@ -298,6 +300,25 @@ class GIMMORLDriftConfig(GIMMORLConfig):
 
     name: str = "gim_morl_drift"
     drift: DriftConfig = field(default_factory=DriftConfig)
+
+
+@dataclass
+class LifelongConfig:
+    """``gim lifelong run``: one robot in one world; the scenario's objects appear, a drift alarm starts phase 2."""
+
+    appear_episode: int = 60  # the robot's episode (practice and evaluation alike) at which the objects appear
+    max_episodes: int = 400  # phase 1 stops here if no alarm came (phase 2 then never starts)
+    method: str = "gim_morl"  # phase 2's method, with the skill library learned so far
+    # objects appearing show as objects in view (0 in the static arena): Page-Hinkley finds that step within a few
+    # episodes, where ADWIN needs tens (measured: README)
+    drift: DriftConfig = field(
+        default_factory=lambda: DriftConfig(
+            detector=DriftDetector.page_hinkley,
+            streams=DriftStreams.observations,
+            ph_threshold=3.0,
+            features=["objects_in_view"],
+        )
+    )
 
 
 @dataclass
@@ -312,6 +333,7 @@ class GimConfig:
     env: EnvConfig = field(default_factory=EnvConfig)
     skill_learning: SkillsConfig = field(default_factory=SkillsConfig)
     compute: ComputeConfig = field(default_factory=ComputeConfig)
+    lifelong: LifelongConfig = field(default_factory=LifelongConfig)
     skills: str | None = None  # path of a skill library (phase 2); default: the newest one
     seed: int = 0
     stationary: bool = True

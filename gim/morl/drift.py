@@ -97,6 +97,39 @@ def observation_features(sonar_means: np.ndarray, class_shares: np.ndarray, clas
     return out
 
 
+class EpisodeSummary:
+    """Accumulates one episode's observations step by step; :meth:`features` gives its summary: the mean proximity
+    reading, each object class's share of camera columns, and the share of steps in which any scenario object (a
+    class other than wall and obstacle) was in view."""
+
+    def __init__(self) -> None:
+        from gim.envs.sim import OBJECT_CLASSES
+
+        self.classes = OBJECT_CLASSES
+        self._objects = np.array([c not in ("wall", "obstacle") for c in OBJECT_CLASSES])
+        self.clear()
+
+    def clear(self) -> None:
+        self._sonar: list[float] = []
+        self._shares = np.zeros(len(self.classes))
+        self._in_view = 0
+        self._n = 0
+
+    def add(self, sensors: np.ndarray, cls: np.ndarray) -> None:
+        cls = np.asarray(cls)
+        counts = np.bincount(cls[cls >= 0], minlength=len(self.classes))[: len(self.classes)]
+        self._sonar.append(float(np.mean(sensors)))
+        self._shares += counts / max(len(cls), 1)
+        self._in_view += bool(counts[self._objects].any())
+        self._n += 1
+
+    def features(self) -> dict[str, float]:
+        n = max(self._n, 1)
+        out = observation_features(np.array(self._sonar or [1.0]), self._shares / n, self.classes)
+        out["objects_in_view"] = self._in_view / n
+        return out
+
+
 class DriftMonitor:
     """A detector per stream; ``observe_*`` feed one episode's values and return the alarms they raised."""
 

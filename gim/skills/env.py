@@ -65,9 +65,16 @@ class SkillEnv(gym.Env):
 
     metadata = {"render_modes": []}
 
-    def __init__(self, skill: str | Skill, env_config: EnvConfig | dict | None = None, tau: float = TAU):
+    def __init__(
+        self,
+        skill: str | Skill,
+        env_config: EnvConfig | dict | None = None,
+        tau: float = TAU,
+        world: RobotEnv | None = None,
+    ):
         self.skill = skill_by_name(skill) if isinstance(skill, str) else skill
-        self.arena = RobotEnv("arena", env_config=env_config)
+        #: the robot's world: the static arena, or one given (``gim lifelong``: a scenario whose objects appear)
+        self.arena = world if world is not None else RobotEnv("arena", env_config=env_config)
         self.tau = float(tau)
         self.observation_space = self.arena.observation_space
         self.action_space = self.arena.action_space

@@ -59,7 +59,8 @@ def validate(cfg: DictConfig) -> None:
 class SkillTrainer:
     """One phase-1 run: ten DDPGs, one sampler, the learning cycle and its checkpoints."""
 
-    def __init__(self, cfg: DictConfig) -> None:
+    def __init__(self, cfg: DictConfig, world=None) -> None:
+        """``world``: a function returning a new RobotEnv to learn in (default: the static arena)."""
         validate(cfg)
         self.device = configure_torch(cfg.compute)
         self.cfg = cfg
@@ -69,8 +70,9 @@ class SkillTrainer:
         env_cfg = OmegaConf.to_object(cfg.env)
         tau = float(cfg.skill_learning.tau)
         d = cfg.skill_learning.ddpg
-        self.envs = [SkillEnv(s, env_cfg, tau) for s in SKILLS]
-        self.eval_env = SkillEnv(SKILLS[0], env_cfg, tau)
+        make = world or (lambda: None)
+        self.envs = [SkillEnv(s, env_cfg, tau, make()) for s in SKILLS]
+        self.eval_env = SkillEnv(SKILLS[0], env_cfg, tau, make())
         self.episode_steps = int(cfg.env.sim.episode_steps)
         self._ddpg = SkillDDPG
         self.models = [

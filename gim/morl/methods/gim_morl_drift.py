@@ -29,51 +29,38 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
-from gim.morl.drift import Alarm, DriftMonitor, observation_features
+from gim.morl.drift import Alarm, DriftMonitor, EpisodeSummary
 from gim.morl.hddpg import SkillExecution
 from gim.morl.methods.gim_morl import GIMMORL
 from gim.morl.rfpb import region_name
 
 
 class ObservationStream(gym.Wrapper):
-    """Per finished episode: the mean depth the camera sees from the start pose (the start is the same in every
-    episode up to a small heading jitter, so this changes with the layout), the mean proximity reading, and each
-    object class's share of camera columns over the episode."""
+    """Per finished episode: the mean camera depth seen from the start pose (the start is the same in every
+    episode up to a small heading jitter, so this changes with the layout) and :class:`EpisodeSummary`'s
+    features (proximity, camera class shares, objects in view)."""
 
     def __init__(self, env: gym.Env) -> None:
         super().__init__(env)
-        from gim.envs.sim import OBJECT_CLASSES
-
-        self.classes = OBJECT_CLASSES
+        self.summary = EpisodeSummary()
         self.finished: list[dict[str, float]] = []
-        self._clear()
-
-    def _clear(self) -> None:
-        self._sonar: list[float] = []
-        self._start: dict[str, float] = getattr(self, "_start", {})
-        self._shares = np.zeros(len(self.classes))
-        self._n = 0
+        self._start: dict[str, float] = {}
 
     def reset(self, **kwargs):
-        self._clear()
+        self.summary.clear()
         out = self.env.reset(**kwargs)
-        frame = self.env.unwrapped.last_frame  # the view from the start pose: the same within a layout
-        depth = self.env.unwrapped.camera.max_depth
-        self._start = {"start_depth": float(np.mean(frame.depth)) / depth} if frame is not None else {}
+        u = self.env.unwrapped
+        frame = u.last_frame  # the view from the start pose: the same within a layout
+        self._start = {"start_depth": float(np.mean(frame.depth)) / u.camera.max_depth} if frame is not None else {}
         return out
 
     def step(self, action):
         out = self.env.step(action)
         u = self.env.unwrapped
-        self._sonar.append(float(np.mean(u.last_sensors)))
-        cls = np.asarray(u.last_frame.cls)
-        seen = cls[cls >= 0]
-        self._shares += np.bincount(seen, minlength=len(self.classes))[: len(self.classes)] / max(len(cls), 1)
-        self._n += 1
+        self.summary.add(u.last_sensors, u.last_frame.cls)
         if out[2] or out[3]:
-            feats = observation_features(np.array(self._sonar), self._shares / self._n, self.classes)
-            self.finished.append({**self._start, **feats})
-            self._clear()
+            self.finished.append({**self._start, **self.summary.features()})
+            self.summary.clear()
         return out
 
     def pop(self) -> list[dict[str, float]]:
