@@ -33,7 +33,7 @@ def camera_frames_per_second(env, frames: int, seed: int = 0) -> float:
     return frames / (time.perf_counter() - start)
 
 
-def bench_env(overrides: list[str], scenarios: tuple[str, ...] = ("arena", "sar", "ts", "rg")) -> dict:
+def bench_env(overrides: list[str], scenarios: tuple[str, ...] | None = None) -> dict:
     """Env steps/s per scenario: raycast camera (compact and image formats) against TinyRenderer."""
     import torch
 
@@ -41,7 +41,9 @@ def bench_env(overrides: list[str], scenarios: tuple[str, ...] = ("arena", "sar"
 
     torch.set_num_threads(1)
     out: dict = {}
-    for name in scenarios:
+    from gim.envs.scenarios import scenarios as registered_scenarios
+
+    for name in scenarios or registered_scenarios(None):
         cfg = compose([*overrides, f"scenario={name}"])
         steps = int(cfg.budget.bench_steps)
         row = {}
@@ -255,7 +257,7 @@ def bench_price(overrides: list[str], budgets: tuple[str, ...] = ("default", "pa
         blocks = -(-int(p.train_episodes) // int(p.episodes_per_preference))
         phase2_h = 0.0
         per_method = {}
-        for m in registered():
+        for m in [m for m in registered() if m in registered("paper") or m in registered("floor")]:
             learn_steps = (int(p.train_episodes) + 10 * int(p.test_episodes)) * steps_ep
             if m in ("random_skills", "random_actions"):
                 secs = 10 * int(p.test_episodes) * steps_ep * env_s * 1.15

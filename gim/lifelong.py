@@ -104,8 +104,11 @@ def lifelong_run(cfg: DictConfig, overrides: list[str] = (), progress: bool = Tr
     from gim.skills.trainer import SkillTrainer
 
     lc = cfg.lifelong
-    if cfg.scenario.name == "arena":
-        raise UserError("gim lifelong run needs a scenario with objects (scenario=sar, ts or rg)")
+    from gim.envs.scenarios import scenario_class, scenarios
+    from gim.runs import check_same_config, config_hash
+
+    if not scenario_class(cfg.scenario.name).compared:
+        raise UserError(f"gim lifelong run needs a scenario with objects (scenario={'|'.join(scenarios())})")
     if int(lc.appear_episode) < 0 or int(lc.max_episodes) <= int(lc.appear_episode):
         raise UserError(
             f"lifelong.max_episodes ({lc.max_episodes}) must exceed lifelong.appear_episode ({lc.appear_episode}) >= 0"
@@ -114,8 +117,12 @@ def lifelong_run(cfg: DictConfig, overrides: list[str] = (), progress: bool = Tr
         raise UserError("lifelong.drift.detector=none would never start phase 2; use adwin or page_hinkley")
     check_writable(cfg.runs_dir)
     out = run_dir_for(cfg)
+    keys = ("seed", "scenario", "sampler", "skill_learning", "env", "lifelong", "protocol", "compute")
+    digest = config_hash(cfg, keys)
     if (out / "lifelong.json").is_file():
-        return json.loads((out / "lifelong.json").read_text())
+        done = json.loads((out / "lifelong.json").read_text())
+        check_same_config(done, digest, out)
+        return done
     skills_cfg = OmegaConf.merge(cfg, {"runs_dir": str(out / "phase1")})
     seen: list[dict] = []
     trainer = SkillTrainer(skills_cfg, world=living_world(cfg, seen))
@@ -163,6 +170,7 @@ def lifelong_run(cfg: DictConfig, overrides: list[str] = (), progress: bool = Tr
         "phase1_cycles": cycle,
         "phase1_episodes": episode,
         "phase2": None,
+        "config_hash": digest,
     }
     out.mkdir(parents=True, exist_ok=True)
     if alarm is not None:

@@ -29,6 +29,8 @@ def config_hash(cfg: DictConfig, keys: tuple[str, ...], **extra: str) -> str:
     """Hash of the config nodes ``keys`` (resolved against the root) plus ``extra`` strings."""
     full = OmegaConf.to_container(cfg, resolve=True)
     part = {k: full[k] for k in keys}
+    if isinstance(part.get("scenario"), dict):  # the registry's pointer to the class, not a parameter of the world
+        part["scenario"] = {k: v for k, v in part["scenario"].items() if k != "target"}
     part.update(extra)
     return hashlib.sha256(json.dumps(part, sort_keys=True).encode()).hexdigest()[:16]
 

@@ -161,3 +161,35 @@ def test_the_reports_extension_tables_on_hand_made_records(tmp_path):
     (run / "drift.json").write_text(json.dumps({"detector": "adwin", "alarms": alarms, "returns": returns}))
     (row,) = detection_table(tmp_path, "gim_morl_drift", ["ts"])
     assert row["moves"] == 2 and row["missed"] == 1 and row["delay_mean"] == 3.0  # 13 - 10; the move at 20 missed
+
+
+def test_only_the_watched_features_raise_alarms():
+    cfg = compose(["method=gim_morl_drift", "method.drift.features=[objects_in_view]"]).method.drift
+    m = DriftMonitor(cfg, ("a",))
+    alarms = []
+    for i in range(80):  # both features step up at episode 40; only the watched one may alarm
+        alarms += m.observe_observations({"objects_in_view": 0.0 if i < 40 else 1.0, "sonar_mean": i >= 40}, i)
+    assert alarms and {a.stream for a in alarms} == {"obs:objects_in_view"}
+
+
+def test_after_an_alarm_the_block_just_played_keeps_its_post_alarm_returns_and_wins_its_region(smoke_library):
+    """An observation alarm in the middle of a block: the current policy keeps the returns from the alarm's episode
+    on (the new regime's), so at the next switch it replaces the stored policy whose window was emptied."""
+    from gim.envs import make_env
+    from gim.morl.drift import Alarm
+    from gim.morl.methods.gim_morl_drift import DriftAwareGIMMORL
+    from gim.skills.library import SkillLibrary
+
+    cfg = compose(["method=gim_morl_drift"])
+    m = DriftAwareGIMMORL(cfg, make_env(cfg), 0, SkillLibrary.load(smoke_library))
+    from gim.morl.rfpb import Steppingstone
+
+    m.train_block(0, 1)
+    outgoing, g = m.current, m.store.region_of(m.last_preference)
+    stored = Steppingstone(params=dict(m.model.policy.state_dict()), returns=[-1.0, -1.0], window=m.window)
+    m.store.policies[g] = stored  # a policy stored in the region being served, robust before the change
+    m._act(Alarm(0, "obs:objects_in_view", 0.9, 0.1, tuple(m.region_of_name)), post_alarm=[-5.0, -6.0])
+    assert m.current.returns == [-5.0, -6.0] and stored.returns == [] and m.pre_drift_beta
+    m.train_block(1, 1)  # the switch: the outgoing policy (post-alarm returns) against the emptied stored one
+    assert m.store.policies[g] is outgoing  # the block's learning is kept, not lost to a tie at -inf
+    m.close()

@@ -20,6 +20,10 @@ def test_a_smoke_lifelong_run_starts_phase_2_after_the_objects_appear_and_never_
     assert r["alarm_stream"] == "obs:objects_in_view"  # nothing was in view before: the detector's only stream
     run = tmp_path / "lifelong" / "ts" / "seed0"
     assert json.loads((run / "lifelong.json").read_text()) == r
+    assert lifelong_run(compose(overrides), overrides, progress=False) == r  # done: read back, nothing rerun
+    with pytest.raises(UserError, match="holds a run with a different config"):
+        changed = [*overrides, "lifelong.drift.ph_threshold=5.0"]
+        lifelong_run(compose(changed), changed, progress=False)
     summary = json.loads(
         (run / "phase2" / "morl" / "ts" / "stationary" / "gim_morl" / "seed0" / "summary.json").read_text()
     )

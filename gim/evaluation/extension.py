@@ -59,7 +59,13 @@ def run_detection(run: Path) -> dict | None:
     moves = [int(e) for e in first[1:]]
     horizon = int(np.diff(first).min()) if len(first) > 1 else len(episodes)
     delays, missed = detection_delays(moves, alarms, horizon)
+    rate = len(alarms) / max(len(episodes), 1)
+    windows = [(b - a) for a, b in zip(moves, [*moves[1:], len(episodes)], strict=True)]
     return {
+        "alarms_per_100": 100.0 * rate,
+        # a detector alarming at random at the same rate would miss a move with probability (1 - rate) ** window
+        "chance_missed": float(np.mean([(1 - rate) ** w for w in windows])) if windows else float("nan"),
+        "gap": min(windows) if windows else 0,
         "alarms": alarms,
         "moves": moves,
         "delays": delays,
@@ -102,6 +108,12 @@ def detection_table(runs: Path | None, ext: str, scenarios: list[str]) -> list[d
                     if group == "stationary"
                     else float("nan"),
                     "alarms_per_seed": float(np.mean([len(d["alarms"]) for d in found.values()])),
+                    "alarms_per_100": float(np.mean([d["alarms_per_100"] for d in found.values()])),
+                    "missed_share": sum(d["missed"] for d in found.values()) / moves if moves else float("nan"),
+                    "chance_missed": float(np.nanmean([d["chance_missed"] for d in found.values()]))
+                    if moves
+                    else float("nan"),
+                    "gap": min((d["gap"] for d in found.values() if d["moves"]), default=0),
                     "example": found[min(found)],
                     "example_seed": min(found),
                 }

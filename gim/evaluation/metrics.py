@@ -61,6 +61,12 @@ def hypervolume(points: np.ndarray, reference: np.ndarray) -> float:
     return float(moocore.hypervolume(pts, ref=ref, maximise=True))
 
 
+def normalising_hypervolume(points_by_run: dict, reference: np.ndarray) -> float:
+    """The hypervolume of the union of all runs' points: the denominator of the normalised hypervolume."""
+    union = np.vstack([np.atleast_2d(p) for p in points_by_run.values()])
+    return hypervolume(nondominated(union), reference)
+
+
 def normalised_hypervolumes(points_by_run: dict, reference: np.ndarray) -> dict:
     """Each run's hypervolume over that of the union of all runs' points (same scenario and group).
 
@@ -68,8 +74,7 @@ def normalised_hypervolumes(points_by_run: dict, reference: np.ndarray) -> dict:
     ten preferences' mean vector returns.  Each run's points are reduced to
     their non-dominated set first.
     """
-    union = np.vstack([np.atleast_2d(p) for p in points_by_run.values()])
-    total = hypervolume(nondominated(union), reference)
+    total = normalising_hypervolume(points_by_run, reference)
     if total <= 0:
         return {k: 0.0 for k in points_by_run}
     return {k: hypervolume(nondominated(p), reference) / total for k, p in points_by_run.items()}

@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 from gim.errors import UserError
-from gim.evaluation.metrics import normalised_hypervolumes
+from gim.evaluation.metrics import hypervolume, nondominated, normalised_hypervolumes, normalising_hypervolume
 from gim.skills.rewards import SKILL_NAMES
 
 
@@ -183,14 +183,27 @@ def morl_frame(records: Records) -> pd.DataFrame:
 
 
 def add_hypervolume(df: pd.DataFrame, references: dict[str, list[float]]) -> pd.DataFrame:
-    """Normalised hypervolume per run, against the union of all methods' points per scenario and group."""
+    """Normalised hypervolume per run, against the union of the paper's methods' and the floors' points per
+    scenario and group (an extension's runs are measured on that same scale and never change it)."""
+    from gim.morl.methods import registry
+
     df = df.copy()
     df["hv"] = np.nan
+    specs = registry()
     for (scen, _group), part in df.groupby(["scenario", "group"]):
         ref = np.asarray(references[scen], dtype=float)
-        hv = normalised_hypervolumes({i: row.points for i, row in part.iterrows()}, ref)
+        base = {
+            i: row.points for i, row in part.iterrows() if getattr(specs.get(row.method), "role", "") != "extension"
+        }
+        hv = normalised_hypervolumes(base or {i: row.points for i, row in part.iterrows()}, ref)
         for i, v in hv.items():
             df.loc[i, "hv"] = v
+        scale = normalising_hypervolume(base, ref) if base else 0.0
+        for i, row in part.iterrows():
+            if i not in hv:
+                df.loc[i, "hv"] = (
+                    hypervolume(nondominated(np.atleast_2d(row.points)), ref) / scale if scale > 0 else 0.0
+                )
     return df
 
 

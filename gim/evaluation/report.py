@@ -183,11 +183,13 @@ def _extension_section(df, runs, figs) -> list[str]:
         md += [
             "",
             "Drift detection (`drift.json`): per layout move, the episodes until the first alarm before the next "
-            "move; missed moves; alarms per 100 episodes where nothing moves (stationary: all false).  Mean ± std "
-            "over seeds.",
+            "move; missed moves, beside the share a detector alarming *at random at the same rate* would miss "
+            "(chance); alarms per 100 episodes (in the stationary group every one is false).  Mean ± std over "
+            "seeds.  Where moves come less than 10 episodes apart (the detectors' grace period), a delay says "
+            "little: every alarm falls into some move's window.",
             "",
-            "| group | scenario | seeds | layout moves | missed | delay (episodes) | false alarms / 100 "
-            "| alarms / run |",
+            "| group | scenario | seeds | layout moves (every) | missed (chance) | delay (episodes) "
+            "| false alarms / 100 | alarms / 100 |",
             "| --- | --- | --- | --- | --- | --- | --- | --- |",
         ]
         for r in rows:
@@ -197,9 +199,18 @@ def _extension_section(df, runs, figs) -> list[str]:
                 if np.isnan(r["false_per_100_mean"])
                 else f"{_fmt(r['false_per_100_mean'], 2)} ± {_fmt(r['false_per_100_std'], 2)}"
             )
+            missed = (
+                "n/a"
+                if not r["moves"]
+                else f"{r['missed']} of {r['moves']} ({_fmt(100 * r['missed_share'], 0)} %; chance "
+                f"{_fmt(100 * r['chance_missed'], 0)} %)"
+            )
+            moves = f"{r['moves']} (every {r['gap']})" if r["moves"] else "0"
+            if r["moves"] and r["gap"] < 10:
+                delay += " (moves < 10 episodes apart)"
             md.append(
-                f"| {GROUP_LABEL[r['group']]} | {scenario_label(r['scenario'])} | {len(r['seeds'])} | {r['moves']} | "
-                f"{r['missed']} | {delay} | {false} | {_fmt(r['alarms_per_seed'], 1)} |"
+                f"| {GROUP_LABEL[r['group']]} | {scenario_label(r['scenario'])} | {len(r['seeds'])} | {moves} | "
+                f"{missed} | {delay} | {false} | {_fmt(r['alarms_per_100'], 2)} |"
             )
             key = f"drift_{r['scenario']}_{r['group']}"
             figs[key] = extension.stream_figure(r, scenario_label(r["scenario"]))

@@ -170,10 +170,9 @@ class DriftMonitor:
     def observe_observations(self, features: dict[str, float], episode: int) -> list[Alarm]:
         if self.streams not in ("both", "observations"):
             return []
-        out = [
-            self._feed(f"obs:{k}", float(np.clip(v, 0.0, 1.0)), episode, self.regions, False)
-            for k, v in features.items()
-        ]
+        watched = list(getattr(self.cfg, "features", None) or [])  # empty: every feature
+        items = [(k, v) for k, v in features.items() if not watched or k in watched]
+        out = [self._feed(f"obs:{k}", float(np.clip(v, 0.0, 1.0)), episode, self.regions, False) for k, v in items]
         return [a for a in out if a is not None]
 
     def observe_return(self, region: str, value: float, episode: int) -> list[Alarm]:

@@ -94,17 +94,20 @@ class DriftAwareGIMMORL(GIMMORL):
         records = super()._learn(episodes, seed)
         summaries = self.obs_stream.pop()
         region = region_name(self.store.region_of(self.last_preference))
-        for rec, feats in zip(records, summaries, strict=True):
-            value = float(np.dot(self.last_preference, rec.vector_return))
-            self.history.append({"episode": rec.episode, "region": region, "return": value, "obs": feats})
+        values = [float(np.dot(self.last_preference, r.vector_return)) for r in records]
+        for k, (rec, feats) in enumerate(zip(records, summaries, strict=True)):
+            self.history.append({"episode": rec.episode, "region": region, "return": values[k], "obs": feats})
             alarms = self.monitor.observe_observations(feats, rec.episode)
-            alarms += self.monitor.observe_return(region, value, rec.episode)
+            alarms += self.monitor.observe_return(region, values[k], rec.episode)
             for a in alarms:
-                self._act(a)
+                self._act(a, post_alarm=values[k:])
         return records
 
-    def _act(self, alarm: Alarm) -> None:
-        """Empty the affected regions' windows and reset the explorer there (points 1 and 2)."""
+    def _act(self, alarm: Alarm, post_alarm: list[float] = ()) -> None:
+        """Empty the affected regions' windows and reset the explorer there (points 1 and 2).
+
+        The current policy keeps the returns of this block's episodes from the alarm's on (``post_alarm``): they
+        are the new regime's, and an empty window would let RFPB prefer the stored policy by a tie at -inf."""
         current_region = region_name(self.store.region_of(self.last_preference))
         for name in alarm.regions:
             g = self.region_of_name[name]
@@ -116,7 +119,7 @@ class DriftAwareGIMMORL(GIMMORL):
             if name == current_region and self.current is not None:
                 if name not in self.pre_drift_beta and np.isfinite(self.current.beta):
                     self.pre_drift_beta[name] = self.current.beta
-                self.current.returns = []
+                self.current.returns = list(post_alarm)[-self.window :]
             arms = [i for i, p in enumerate(self.explorer.preferences) if self.store.region_of(p) == g]
             ex = self.explorer
             ex.q[:, arms] = ex.p.q_init
