@@ -159,8 +159,15 @@ def test_the_reports_extension_tables_on_hand_made_records(tmp_path):
     alarms = [{"episode": e, "stream": "return:x", "statistic": 0.1, "before": 0.5, "regions": ["x"]} for e in (4, 13)]
     returns = [{"episode": e, "region": "x", "return": -1.0} for e in range(30)]
     (run / "drift.json").write_text(json.dumps({"detector": "adwin", "alarms": alarms, "returns": returns}))
-    (row,) = detection_table(tmp_path, "gim_morl_drift", ["ts"])
-    assert row["moves"] == 2 and row["missed"] == 1 and row["delay_mean"] == 3.0  # 13 - 10; the move at 20 missed
+    still = tmp_path / "morl" / "ts" / "stationary" / "gim_morl_drift" / "seed0"
+    still.mkdir(parents=True)
+    pd.DataFrame({"episode": range(50), "layout": [0] * 50}).to_csv(still / "episodes.csv", index=False)
+    (still / "drift.json").write_text(json.dumps({"detector": "adwin", "alarms": alarms, "returns": returns}))
+    stationary, moving = detection_table(tmp_path, "gim_morl_drift", ["ts"])
+    assert moving["moves"] == 2 and moving["missed"] == 1 and moving["delay_mean"] == 3.0  # 13 - 10; 20 missed
+    assert moving["alarms_per_100"] == pytest.approx(100 * 2 / 30) and moving["gap"] == 10
+    assert moving["chance_missed"] == pytest.approx((1 - 2 / 30) ** 10)  # both windows are 10 episodes long
+    assert stationary["moves"] == 0 and stationary["false_per_100_mean"] == 4.0  # 2 alarms in 50 episodes
 
 
 def test_only_the_watched_features_raise_alarms():

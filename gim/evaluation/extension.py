@@ -60,7 +60,8 @@ def run_detection(run: Path) -> dict | None:
     horizon = int(np.diff(first).min()) if len(first) > 1 else len(episodes)
     delays, missed = detection_delays(moves, alarms, horizon)
     rate = len(alarms) / max(len(episodes), 1)
-    windows = [(b - a) for a, b in zip(moves, [*moves[1:], len(episodes)], strict=True)]
+    ends = [*moves[1:], len(episodes)] if moves else []
+    windows = [b - a for a, b in zip(moves, ends, strict=True)]
     return {
         "alarms_per_100": 100.0 * rate,
         # a detector alarming at random at the same rate would miss a move with probability (1 - rate) ** window
