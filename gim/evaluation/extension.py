@@ -92,6 +92,7 @@ def detection_table(runs: Path | None, ext: str, scenarios: list[str]) -> list[d
             if not found:
                 continue
             per_seed_delay = [np.mean(d["delays"]) for d in found.values() if d["delays"]]
+            shown = max(sorted(found), key=lambda k: len(found[k]["alarms"]))  # the figure's seed: most alarms
             moves = sum(len(d["moves"]) for d in found.values())
             rows.append(
                 {
@@ -115,8 +116,8 @@ def detection_table(runs: Path | None, ext: str, scenarios: list[str]) -> list[d
                     if moves
                     else float("nan"),
                     "gap": min((d["gap"] for d in found.values() if d["moves"]), default=0),
-                    "example": found[min(found)],
-                    "example_seed": min(found),
+                    "example": found[shown],
+                    "example_seed": shown,
                 }
             )
     return rows
