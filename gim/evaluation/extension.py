@@ -66,7 +66,7 @@ def run_detection(run: Path) -> dict | None:
         "alarms_per_100": 100.0 * rate,
         # a detector alarming at random at the same rate would miss a move with probability (1 - rate) ** window
         "chance_missed": float(np.mean([(1 - rate) ** w for w in windows])) if windows else float("nan"),
-        "gap": min(windows) if windows else 0,
+        "gap": int(min(np.diff(moves))) if len(moves) > 1 else (windows[0] if windows else 0),
         "alarms": alarms,
         "moves": moves,
         "delays": delays,
