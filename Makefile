@@ -7,6 +7,7 @@ BIN := $(VENV)/bin
 # CPU build of torch; pip takes it from this machine's disk.  Override e.g. TORCH_SPEC='torch==2.5.1'.
 TORCH_SPEC ?= torch==2.13.0
 BUDGET ?= default
+TEST_WORKERS ?= 2   # pytest-xdist processes (one per core here); 0 runs the suite in this process
 
 export OMP_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
@@ -23,7 +24,7 @@ $(VENV)/.installed: pyproject.toml
 	touch $@
 
 test: install
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n $(TEST_WORKERS)
 
 bench: install
 	$(BIN)/gim bench
