@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
+import torch as th
+from gymnasium import spaces
 from stable_baselines3 import DDPG
 
 
@@ -128,8 +130,6 @@ class LeanActing:
     """
 
     def _sample_action(self, learning_starts, action_noise=None, n_envs=1):
-        from gymnasium import spaces
-
         if (
             not getattr(self, "lean_update", True)
             or self.num_timesteps < learning_starts
@@ -139,8 +139,6 @@ class LeanActing:
             or len(self.observation_space.shape) != 1
         ):
             return super()._sample_action(learning_starts, action_noise, n_envs)
-        import torch as th
-
         policy = self.policy
         if policy.training:
             policy.set_training_mode(False)

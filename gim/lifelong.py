@@ -99,14 +99,13 @@ def lifelong_run(cfg: DictConfig, overrides: list[str] = (), progress: bool = Tr
     command line's, which phase 2's config is composed from too)."""
     from tqdm.auto import tqdm
 
+    from gim.envs.scenarios import scenario_class, scenarios
     from gim.morl.drift import DriftMonitor
-    from gim.runs import check_writable
+    from gim.runs import check_same_config, check_writable, config_hash
+    from gim.skills.rewards import SKILL_NAMES
     from gim.skills.trainer import SkillTrainer
 
     lc = cfg.lifelong
-    from gim.envs.scenarios import scenario_class, scenarios
-    from gim.runs import check_same_config, config_hash
-
     if not scenario_class(cfg.scenario.name).compared:
         raise UserError(f"gim lifelong run needs a scenario with objects (scenario={'|'.join(scenarios())})")
     if int(lc.appear_episode) < 0 or int(lc.max_episodes) <= int(lc.appear_episode):
@@ -145,7 +144,7 @@ def lifelong_run(cfg: DictConfig, overrides: list[str] = (), progress: bool = Tr
         trainer.practise(cycle, skill)
         success = trainer.evaluate(cycle)
         info = trainer.sampler.update(skill, success)
-        names = [f"success/{k}" for k in trainer_names()]
+        names = [f"success/{k}" for k in SKILL_NAMES]
         trainer.rows.append(
             {"cycle": cycle, "skill": skill, **info, **dict(zip(names, map(float, success), strict=True))}
         )
@@ -197,9 +196,3 @@ def lifelong_run(cfg: DictConfig, overrides: list[str] = (), progress: bool = Tr
         trainer.close()
     (out / "lifelong.json").write_text(json.dumps(record, indent=2))
     return record
-
-
-def trainer_names() -> list[str]:
-    from gim.skills.rewards import SKILL_NAMES
-
-    return list(SKILL_NAMES)
