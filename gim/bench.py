@@ -336,9 +336,10 @@ def bench_startup(overrides: list[str]) -> dict:
 TODAYS = ["compute.flush_denormal=false", "compute.lean_update=false"]  # the settings before issue 13
 
 
-def bench_learning_step(overrides: list[str], repeats: int = 2) -> dict:
-    """Control steps per second with learning, the project's settings against today's (SB3's update, Adam
-    unfused, subnormals kept), in this process, interleaved: phase 1's practice and IM-MORL's training block."""
+def bench_learning_step(overrides: list[str], repeats: int = 3) -> dict:
+    """Control steps per second with learning, the project's settings against today's (SB3's update, acting
+    and vector env, Adam unfused, subnormals kept), in this process, interleaved: phase 1's practice (one
+    cycle) and IM-MORL's training block (one block of the budget's ``episodes_per_preference``)."""
     import torch
 
     from gim.envs import make_env
@@ -361,9 +362,9 @@ def bench_learning_step(overrides: list[str], repeats: int = 2) -> dict:
         env = make_env(cfg)
         method = method_class("im_morl")(cfg, env, 0, None)
         torch.set_flush_denormal(bool(cfg.compute.flush_denormal))
-        method.train_block(0, 2)
+        method.train_block(0, 2)  # past learning_starts
         start = time.perf_counter()
-        _, records = method.train_block(1, 2)
+        _, records = method.train_block(1, int(cfg.protocol.episodes_per_preference))  # one block of the budget
         rate = sum(r.length for r in records) / (time.perf_counter() - start)
         method.close()
         return rate

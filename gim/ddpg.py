@@ -6,6 +6,10 @@ import numpy as np
 import torch as th
 from gymnasium import spaces
 from stable_baselines3 import DDPG
+from stable_baselines3.common.torch_layers import FlattenExtractor
+from stable_baselines3.common.vec_env import DummyVecEnv
+from stable_baselines3.td3.policies import Actor
+from torch import nn
 
 
 class ActsFromTheStart:
@@ -26,12 +30,23 @@ class ActsFromTheStart:
 def soft_update(pairs, tau: float) -> None:
     """The target networks' Polyak step, ``target = (1 - tau) target + tau param``, as SB3's
     ``polyak_update`` computes it (a multiply and an add), in two ``_foreach`` calls per network."""
-    import torch as th
 
     with th.no_grad():
         for params, targets in pairs:
             th._foreach_mul_(targets, 1 - tau)
             th._foreach_add_(targets, params, alpha=tau)
+
+
+def target_pairs(policy) -> list:
+    """``[(critic params, critic target params), (actor params, actor target params)]``, listed once per policy
+    (a policy rebuilt for a new block gets its own lists)."""
+    pairs = policy.__dict__.get("_target_pairs")
+    if pairs is None:
+        pairs = policy.__dict__["_target_pairs"] = [
+            (list(policy.critic.parameters()), list(policy.critic_target.parameters())),
+            (list(policy.actor.parameters()), list(policy.actor_target.parameters())),
+        ]
+    return pairs
 
 
 class frozen:
@@ -84,10 +99,7 @@ class LeanUpdate:
 
         self.policy.set_training_mode(True)
         self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
-        pairs = [
-            (list(self.critic.parameters()), list(self.critic_target.parameters())),
-            (list(self.actor.parameters()), list(self.actor_target.parameters())),
-        ]
+        pairs = target_pairs(self.policy)
         tau = self.tau
         critic_params = pairs[0][0]
         for _ in range(gradient_steps):
@@ -121,12 +133,15 @@ class LeanActing:
 
     Per control step SB3's ``predict()`` walks every module to set eval mode (a no-op after the first step
     past an update: these MLPs have no dropout or batch norm, so the mode changes no number), checks for a
-    Gym/VecEnv mix-up and copies the observation.  This path sets eval mode only when the policy is in
-    training mode, and otherwise runs the same operations in the same order: ``np.array`` + reshape,
-    ``policy._predict`` under ``no_grad``, ``unscale_action`` (tanh-squashed policies) or the clip,
-    ``scale_action``, the noise and the clip to [-1, 1], ``unscale_action``; ``tests/test_speed.py`` checks
-    that a seeded run's actions and parameters are bit-identical to SB3's.  Off (``compute.lean_update=false``),
-    in the warm-up of uniform actions, for gSDE and for non-Box spaces it is SB3's own code.
+    Gym/VecEnv mix-up, copies the observation and finds the policy's device by walking its parameters.  This
+    path sets eval mode only when the policy is in training mode, uses the model's device, and otherwise runs
+    the same operations in the same order and dtypes: ``np.array`` + reshape, the actor (SB3's ``Actor``
+    over a ``FlattenExtractor``: ``mu(flatten(obs.float()))``, what ``Actor.forward`` computes) under
+    ``no_grad``, ``unscale_action`` (tanh-squashed policies) or the clip, ``scale_action``, the noise and the
+    clip to [-1, 1] (``np.minimum(np.maximum(...))``: the same values as ``np.clip``, NaN included),
+    ``unscale_action``, each written out as SB3 writes it.  ``tests/test_speed.py`` checks that a seeded
+    run's actions and parameters are bit-identical to SB3's.  Off (``compute.lean_update=false``), in the
+    warm-up of uniform actions, for gSDE and for non-Box spaces it is SB3's own code.
     """
 
     def _sample_action(self, learning_starts, action_noise=None, n_envs=1):
@@ -143,17 +158,95 @@ class LeanActing:
         if policy.training:
             policy.set_training_mode(False)
         obs = np.array(self._last_obs).reshape((-1, *self.observation_space.shape))
+        actor = policy.actor
         with th.no_grad():
-            actions = policy._predict(th.as_tensor(obs, device=policy.device), deterministic=False)
+            obs_t = th.as_tensor(obs, device=self.device)
+            if type(actor) is Actor and type(actor.features_extractor) is FlattenExtractor:
+                actions = actor.mu(actor.features_extractor.flatten(obs_t.float()))
+            else:
+                actions = policy._predict(obs_t, deterministic=False)
         actions = actions.cpu().numpy().reshape((-1, *self.action_space.shape))
+        low, high = policy.action_space.low, policy.action_space.high
         if policy.squash_output:
-            actions = policy.unscale_action(actions)
+            actions = low + (0.5 * (actions + 1.0) * (high - low))
         else:
-            actions = np.clip(actions, self.action_space.low, self.action_space.high)
-        scaled_action = policy.scale_action(actions)
+            actions = np.clip(actions, low, high)
+        scaled_action = 2.0 * ((actions - low) / (high - low)) - 1.0
         if action_noise is not None:
-            scaled_action = np.clip(scaled_action + action_noise(), -1, 1)
-        return policy.unscale_action(scaled_action), scaled_action
+            scaled_action = np.minimum(np.maximum(scaled_action + action_noise(), -1), 1)
+        return low + (0.5 * (scaled_action + 1.0) * (high - low)), scaled_action
+
+
+class LeanVecEnv(DummyVecEnv):
+    """SB3's ``DummyVecEnv`` without the per-step ``deepcopy`` of the info dicts.
+
+    The envs build a new info dict at every step (``RobotEnv._info``, the wrappers' ``dict(info, ...)``) and
+    SB3 reads a step's infos at once (the replay buffer copies what it keeps), so a new list of the same dicts
+    carries the same data.  Everything else is ``DummyVecEnv.step_wait`` line for line.
+    """
+
+    def step_wait(self):
+        for i in range(self.num_envs):
+            obs, self.buf_rews[i], terminated, truncated, info = self.envs[i].step(self.actions[i])
+            self.buf_dones[i] = terminated or truncated
+            info["TimeLimit.truncated"] = truncated and not terminated
+            if self.buf_dones[i]:
+                info["terminal_observation"] = obs
+                obs, self.reset_infos[i] = self.envs[i].reset()
+            self.buf_infos[i] = info
+            self._save_obs(i, obs)
+        return self._obs_from_buf(), np.copy(self.buf_rews), np.copy(self.buf_dones), list(self.buf_infos)
+
+
+def lean_vec_env(env):
+    """``env`` as SB3's ``_wrap_env`` wraps a 1-d Box env (a ``Monitor``, then one env in a vector env), with a
+    :class:`LeanVecEnv`; a vector env or any other space is returned as it is (SB3 wraps it)."""
+    from stable_baselines3.common.env_util import is_wrapped
+    from stable_baselines3.common.monitor import Monitor
+    from stable_baselines3.common.vec_env import VecEnv
+
+    if (
+        isinstance(env, VecEnv)
+        or type(env.observation_space) is not spaces.Box
+        or len(env.observation_space.shape) != 1
+    ):
+        return env
+    monitored = env if is_wrapped(env, Monitor) else Monitor(env)
+    return LeanVecEnv([lambda: monitored])
+
+
+#: modules whose forward does not read ``training`` (leaves); containers are taken as they are
+MODE_FREE_LEAVES = (nn.Linear, nn.Flatten, nn.Identity, nn.ReLU, nn.Tanh, nn.LeakyReLU, nn.ELU, nn.SiLU, nn.Sigmoid)
+
+
+def mode_free(module: nn.Module) -> bool:
+    """True when no leaf module's computation depends on train/eval mode (no dropout, no batch norm)."""
+    return all(isinstance(m, MODE_FREE_LEAVES) for m in module.modules() if next(m.children(), None) is None)
+
+
+class ModeFree:
+    """Policy mixin: ``set_training_mode`` records the flag without walking the modules when the policy is
+    :func:`mode_free` (SB3 walks every module twice per update: into training mode for ``train()``, back to
+    eval mode for the next rollout, and neither changes a number for an MLP)."""
+
+    def set_training_mode(self, mode: bool) -> None:
+        free = self.__dict__.get("_mode_free")
+        if free is None:
+            free = self.__dict__["_mode_free"] = mode_free(self)
+        if free:
+            self.training = mode
+        else:
+            super().set_training_mode(mode)
+
+
+_LEAN_POLICIES: dict[type, type] = {}
+
+
+def lean_policy(base: type) -> type:
+    """``base`` with :class:`ModeFree` (one class per base, so policies rebuilt per block keep it)."""
+    if base not in _LEAN_POLICIES:
+        _LEAN_POLICIES[base] = type(f"ModeFree{base.__name__}", (ModeFree, base), {"__module__": __name__})
+    return _LEAN_POLICIES[base]
 
 
 class SkillDDPG(LeanUpdate, LeanActing, DDPG):
@@ -240,8 +333,12 @@ def make_ddpg(cls, env, d, seed: int, device: str = "cpu", lean: bool = True, **
         theta=float(d.ou_theta),
         dt=float(d.ou_dt),
     )
+    policy = "MlpPolicy"
+    if lean:  # SB3's classes with the lean vector env and the mode-free policy (compute.lean_update)
+        env = lean_vec_env(env)
+        policy = lean_policy(cls.policy_aliases["MlpPolicy"])
     model = cls(
-        "MlpPolicy",
+        policy,
         env,
         learning_rate=float(d.learning_rate),
         buffer_size=int(d.buffer_size),

@@ -114,3 +114,38 @@ def test_a_skill_library_follows_the_device(tmp_path):
     assert lib.device == "cpu"
     out = lib.act(3, np.zeros(144, dtype=np.float32))
     assert out.shape == (4,) and out[0] == pytest.approx(-0.9 + 0.2 * 3, abs=1e-6)
+
+
+def test_make_ddpgs_lean_path_gives_sb3s_parameters_and_episodes_bit_for_bit():
+    """``make_ddpg`` with ``compute.lean_update`` (the lean vector env without the info deepcopy, the mode-free
+    policy, lean acting and update) against the same class with it off (SB3's own code everywhere), on Pendulum
+    (actions in [-2, 2]: the scaling is on the path) with the default budget's OU noise and an update every
+    2 steps, the episodes' returns read from the Monitor both use."""
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from gim.ddpg import LeanVecEnv, ModeFree, PolicyDDPG
+
+    d = compose(["method=im_morl", "method.ddpg.net_arch=[32,32]", "method.ddpg.learning_starts=100"]).method.ddpg
+    d.train_freq = 2
+
+    def learn(lean):
+        model = make_ddpg(PolicyDDPG, gym.make("Pendulum-v1"), d, 5, lean=lean)
+        model.learn(600)
+        returns = [e["r"] for e in model.ep_info_buffer]
+        return model, {k: v.clone() for k, v in model.policy.state_dict().items()}, returns
+
+    sb3, sb3_params, sb3_returns = learn(False)
+    lean, lean_params, lean_returns = learn(True)
+    assert type(sb3.env) is DummyVecEnv and not isinstance(sb3.policy, ModeFree)
+    assert type(lean.env) is LeanVecEnv and isinstance(lean.policy, ModeFree)
+    assert len(lean_returns) == 3 and lean_returns == sb3_returns
+    for k in sb3_params:
+        assert torch.equal(sb3_params[k], lean_params[k]), k
+
+
+def test_a_policy_with_dropout_is_not_mode_free():
+    from gim.ddpg import mode_free
+
+    assert mode_free(torch.nn.Sequential(torch.nn.Linear(3, 4), torch.nn.ReLU(), torch.nn.Linear(4, 1)))
+    assert not mode_free(torch.nn.Sequential(torch.nn.Linear(3, 4), torch.nn.Dropout(0.1)))
+    assert not mode_free(torch.nn.Sequential(torch.nn.Linear(3, 4), torch.nn.BatchNorm1d(4)))

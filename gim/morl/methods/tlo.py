@@ -28,7 +28,7 @@ from stable_baselines3.common.torch_layers import create_mlp
 from stable_baselines3.td3.policies import TD3Policy
 from torch import nn
 
-from gim.ddpg import ActsFromTheStart, LeanActing, frozen, soft_update
+from gim.ddpg import ActsFromTheStart, LeanActing, frozen, soft_update, target_pairs
 from gim.morl.methods.base import Method, best_by_value
 from gim.morl.replay import VectorRewardReplayBuffer
 
@@ -134,10 +134,7 @@ class TLODDPG(ActsFromTheStart, LeanActing, DDPG):
         self.policy.set_training_mode(True)
         self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
         secondary = [i for i in range(self.n_objectives) if i != self.primary]
-        pairs = [
-            (list(self.critic.parameters()), list(self.critic_target.parameters())),
-            (list(self.actor.parameters()), list(self.actor_target.parameters())),
-        ]
+        pairs = target_pairs(self.policy)
         critic_params = pairs[0][0]
         for _ in range(gradient_steps):
             self._n_updates += 1
