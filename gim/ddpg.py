@@ -102,17 +102,25 @@ class LeanUpdate:
         pairs = target_pairs(self.policy)
         tau = self.tau
         critic_params = pairs[0][0]
+        squashed = type(self.actor_target.mu[-1]) is nn.Tanh
         for _ in range(gradient_steps):
             self._n_updates += 1
             d = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
             discounts = d.discounts if d.discounts is not None else self.gamma
             with th.no_grad():
-                next_actions = self.actor_target(d.next_observations).clamp(-1, 1)
-                next_q = th.cat(self.critic_target(d.next_observations, next_actions), dim=1)
-                next_q, _ = th.min(next_q, dim=1, keepdim=True)
+                next_actions = self.actor_target(d.next_observations)
+                if not squashed:  # a tanh output lies in [-1, 1] already
+                    next_actions = next_actions.clamp(-1, 1)
+                next_q = self.critic_target(d.next_observations, next_actions)
+                if len(next_q) == 1:  # DDPG's one critic: TD3's min over critics is the critic itself
+                    next_q = next_q[0]
+                else:
+                    next_q, _ = th.min(th.cat(next_q, dim=1), dim=1, keepdim=True)
                 target = d.rewards + (1 - d.dones) * discounts * next_q
             current = self.critic(d.observations, d.actions)
-            critic_loss = sum(F.mse_loss(q, target) for q in current)
+            critic_loss = F.mse_loss(current[0], target)  # SB3's sum over critics: 0 + the loss
+            for q in current[1:]:
+                critic_loss = critic_loss + F.mse_loss(q, target)
             self.critic.optimizer.zero_grad()
             critic_loss.backward()
             self.critic.optimizer.step()
@@ -162,7 +170,7 @@ class LeanActing:
         with th.no_grad():
             obs_t = th.as_tensor(obs, device=self.device)
             if type(actor) is Actor and type(actor.features_extractor) is FlattenExtractor:
-                actions = actor.mu(actor.features_extractor.flatten(obs_t.float()))
+                actions = mlp_forward(actor.mu, actor.features_extractor.flatten(obs_t.float()))
             else:
                 actions = policy._predict(obs_t, deterministic=False)
         actions = actions.cpu().numpy().reshape((-1, *self.action_space.shape))
@@ -175,6 +183,25 @@ class LeanActing:
         if action_noise is not None:
             scaled_action = np.minimum(np.maximum(scaled_action + action_noise(), -1), 1)
         return low + (0.5 * (scaled_action + 1.0) * (high - low)), scaled_action
+
+
+def mlp_forward(seq: nn.Sequential, x):
+    """``seq(x)`` for a Sequential of ``Linear``, ``ReLU`` and ``Tanh`` layers, as their ``forward`` methods
+    compute it (``F.linear``, ``F.relu``, ``torch.tanh``) without the per-module call machinery (hooks are
+    not used here); any other layer is called as it is."""
+    import torch.nn.functional as F
+
+    for m in seq:
+        t = type(m)
+        if t is nn.Linear:
+            x = F.linear(x, m.weight, m.bias)
+        elif t is nn.ReLU and not m.inplace:
+            x = F.relu(x)
+        elif t is nn.Tanh:
+            x = th.tanh(x)
+        else:
+            x = m(x)
+    return x
 
 
 class LeanVecEnv(DummyVecEnv):
