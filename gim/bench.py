@@ -372,11 +372,10 @@ def bench_learning_step(overrides: list[str], repeats: int = 3) -> dict:
     old1 = [*TODAYS, "skill_learning.ddpg.fused_adam=false"]
     old2 = [*TODAYS, "method.ddpg.fused_adam=false"]
     rates: dict[str, list[float]] = {"phase1_today": [], "phase1_ours": [], "im_morl_today": [], "im_morl_ours": []}
-    for _ in range(repeats):
-        rates["phase1_today"].append(phase1(old1))
-        rates["phase1_ours"].append(phase1([]))
-        rates["im_morl_today"].append(im_morl(old2))
-        rates["im_morl_ours"].append(im_morl([]))
+    for r in range(repeats):  # the order alternates: whatever the first run of a process pays falls on both
+        for side in ("today", "ours") if r % 2 == 0 else ("ours", "today"):
+            rates[f"phase1_{side}"].append(phase1(old1 if side == "today" else []))
+            rates[f"im_morl_{side}"].append(im_morl(old2 if side == "today" else []))
     torch.set_flush_denormal(True)
     med = {k: float(np.median(v)) for k, v in rates.items()}
     return {

@@ -374,8 +374,10 @@ def lifelong_run_cmd(overrides: Overrides = None) -> None:
     overrides = list(overrides or [])
     r = lifelong_run(compose(overrides), overrides)
     if r["alarm_episode"] is None:
-        typer.echo(f"objects appeared at episode {r['appear_episode']}; no alarm by episode {r['phase1_episodes']}: "
-                   "phase 2 never started")
+        typer.echo(
+            f"objects appeared at episode {r['appear_episode']}; no alarm by episode {r['phase1_episodes']}: "
+            "phase 2 never started"
+        )
     else:
         typer.echo(
             f"objects appeared at episode {r['appear_episode']}; alarm at {r['alarm_episode']} "

@@ -102,7 +102,7 @@ class LeanUpdate:
         pairs = target_pairs(self.policy)
         tau = self.tau
         critic_params = pairs[0][0]
-        squashed = type(self.actor_target.mu[-1]) is nn.Tanh
+        squashed = type(self.actor_target) is Actor and type(self.actor_target.mu[-1]) is nn.Tanh
         for _ in range(gradient_steps):
             self._n_updates += 1
             d = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
@@ -248,13 +248,14 @@ MODE_FREE_LEAVES = (nn.Linear, nn.Flatten, nn.Identity, nn.ReLU, nn.Tanh, nn.Lea
 
 def mode_free(module: nn.Module) -> bool:
     """True when no leaf module's computation depends on train/eval mode (no dropout, no batch norm)."""
-    return all(isinstance(m, MODE_FREE_LEAVES) for m in module.modules() if next(m.children(), None) is None)
+    return all(type(m) in MODE_FREE_LEAVES for m in module.modules() if next(m.children(), None) is None)
 
 
 class ModeFree:
     """Policy mixin: ``set_training_mode`` records the flag without walking the modules when the policy is
     :func:`mode_free` (SB3 walks every module twice per update: into training mode for ``train()``, back to
-    eval mode for the next rollout, and neither changes a number for an MLP)."""
+    eval mode for the next rollout, and neither changes a number for an MLP).  Only the policy's own
+    ``training`` flag follows; its actor and critic keep the flags they were built with."""
 
     def set_training_mode(self, mode: bool) -> None:
         free = self.__dict__.get("_mode_free")
@@ -272,7 +273,9 @@ _LEAN_POLICIES: dict[type, type] = {}
 def lean_policy(base: type) -> type:
     """``base`` with :class:`ModeFree` (one class per base, so policies rebuilt per block keep it)."""
     if base not in _LEAN_POLICIES:
-        _LEAN_POLICIES[base] = type(f"ModeFree{base.__name__}", (ModeFree, base), {"__module__": __name__})
+        name = f"ModeFree{base.__name__}"
+        cls = _LEAN_POLICIES[base] = type(name, (ModeFree, base), {"__module__": __name__, "__qualname__": name})
+        globals()[name] = cls  # found by name, as pickle looks a class up
     return _LEAN_POLICIES[base]
 
 
@@ -362,7 +365,8 @@ def make_ddpg(cls, env, d, seed: int, device: str = "cpu", lean: bool = True, **
     )
     policy = "MlpPolicy"
     if lean:  # SB3's classes with the lean vector env and the mode-free policy (compute.lean_update)
-        env = lean_vec_env(env)
+        if getattr(cls, "vector_env_ok", lambda env: True)(env):  # HDDPG wraps a plain env itself
+            env = lean_vec_env(env)
         policy = lean_policy(cls.policy_aliases["MlpPolicy"])
     model = cls(
         policy,

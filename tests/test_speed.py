@@ -149,3 +149,75 @@ def test_a_policy_with_dropout_is_not_mode_free():
     assert mode_free(torch.nn.Sequential(torch.nn.Linear(3, 4), torch.nn.ReLU(), torch.nn.Linear(4, 1)))
     assert not mode_free(torch.nn.Sequential(torch.nn.Linear(3, 4), torch.nn.Dropout(0.1)))
     assert not mode_free(torch.nn.Sequential(torch.nn.Linear(3, 4), torch.nn.BatchNorm1d(4)))
+
+
+@pytest.mark.parametrize("method", ["im_morl", "gim_morl"])
+def test_a_methods_training_blocks_are_the_same_on_the_lean_path_and_sb3s(tmp_path, method):
+    """Two TS training blocks of IM-MORL (relabelling buffer, RFPB's policy rebuilt per block) and of GIM-MORL
+    (HDDPG over SkillExecution: info dicts with vector rewards, terminated episodes), lean path on and off:
+    the same episodes and the same parameters, bit for bit (fused Adam off on both: it differs by rounding)."""
+    from gim.envs import make_env
+    from gim.morl.methods import method_class
+
+    from conftest import constant_library
+
+    library = constant_library(tmp_path) if method == "gim_morl" else None
+
+    def blocks(lean):
+        cfg = compose(
+            [f"method={method}", "scenario=ts", "method.ddpg.fused_adam=false", f"compute.lean_update={lean}"]
+        )
+        m = method_class(method)(cfg, make_env(cfg), 0, library)
+        episodes = [r for b in range(2) for r in m.train_block(b, 3)[1]]
+        params = {k: v.clone() for k, v in m.model.policy.state_dict().items()}
+        env_type = type(m.model.env).__name__
+        m.close()
+        return [(r.length, r.vector_return.tolist()) for r in episodes], params, env_type
+
+    sb3_eps, sb3_params, sb3_env = blocks(False)
+    lean_eps, lean_params, lean_env = blocks(True)
+    assert (sb3_env, lean_env) == ("DummyVecEnv", "LeanVecEnv")
+    assert len(lean_eps) == 6 and lean_eps == sb3_eps
+    for k in sb3_params:
+        assert torch.equal(sb3_params[k], lean_params[k]), k
+
+
+def test_the_lean_vector_env_steps_as_sb3s_through_termination_and_truncation():
+    """A TS env in 40-step episodes, driven straight ahead for 90 steps (truncated episodes), then started 0.5 m
+    in front of a treasure (reached: terminated, auto-reset): observations, rewards, dones and infos (the
+    terminal observation and the vector reward included) equal DummyVecEnv's."""
+    from stable_baselines3.common.monitor import Monitor
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from gim.ddpg import LeanVecEnv
+    from gim.envs import make_env
+    from gim.envs.wrappers import LinearScalarisation
+
+    cfg = compose(["scenario=ts", "env.sim.episode_steps=40"])
+    pair = [cls([lambda: Monitor(LinearScalarisation(make_env(cfg), [0.5, 0.5]))]) for cls in (DummyVecEnv, LeanVecEnv)]
+    for v in pair:
+        v.seed(3)
+    assert np.array_equal(*[v.reset() for v in pair])
+    ahead = np.array([[1.0, 1.0, 1.0, 1.0]], dtype=np.float32)
+    ends = {"terminated": 0, "truncated": 0}
+
+    def steps(n):
+        for _ in range(n):
+            (o1, r1, d1, i1), (o2, r2, d2, i2) = [v.step(ahead) for v in pair]
+            assert np.array_equal(o1, o2) and np.array_equal(r1, r2) and np.array_equal(d1, d2)
+            assert i1[0].keys() == i2[0].keys()
+            for k in i1[0]:
+                if k == "episode":  # Monitor's return and length (its "t" is the wall clock)
+                    assert (i1[0][k]["r"], i1[0][k]["l"]) == (i2[0][k]["r"], i2[0][k]["l"])
+                else:
+                    assert np.array_equal(np.asarray(i1[0][k], dtype=object), np.asarray(i2[0][k], dtype=object)), k
+            if d1[0]:
+                ends["truncated" if i1[0]["TimeLimit.truncated"] else "terminated"] += 1
+
+    steps(90)
+    x, y = map(float, pair[0].envs[0].unwrapped.objects[0].xy)
+    for v in pair:
+        v.set_options({"pose": (x - 0.5, y, 0.0)})
+    assert np.array_equal(*[v.reset() for v in pair])
+    steps(5)
+    assert ends == {"terminated": 1, "truncated": 2}, ends

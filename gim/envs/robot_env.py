@@ -30,6 +30,7 @@ HIDDEN_Z = -10.0  # where absent objects wait, out of every ray's way
 PLACE_MARGIN = 0.45  # free space around a placed object's centre
 PLACE_SEPARATION = 0.8  # distance between objects' centres
 
+
 def layout_hash(positions: np.ndarray) -> str:
     """A short fingerprint of the objects' positions (to 1 mm): equal layouts, equal hashes."""
     import hashlib

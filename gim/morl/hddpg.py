@@ -85,6 +85,12 @@ class HDDPG(LeanUpdate, ActsFromTheStart, LeanActing, DDPG):
     the actor plus OU noise from the first decision (``ActsFromTheStart``).
     """
 
+    @staticmethod
+    def vector_env_ok(env) -> bool:
+        """Whether ``make_ddpg`` may put ``env`` in a vector env: only once it is a SkillExecution (a plain
+        scenario env gets SkillExecution in ``__init__``, inside SB3's own vector env)."""
+        return isinstance(env, SkillExecution)
+
     def __init__(
         self,
         policy: Any,
