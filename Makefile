@@ -12,7 +12,7 @@ TEST_WORKERS ?= 2   # pytest-xdist processes (one per core here); 0 runs the sui
 export OMP_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
-.PHONY: install test bench reproduce lint clean
+.PHONY: install test bench bench-gpu reproduce lint clean
 
 install: $(VENV)/.installed
 
@@ -28,6 +28,13 @@ test: install
 
 bench: install
 	$(BIN)/gim bench
+
+# the whole GPU check in a few minutes (needs a CUDA build of torch: see README "Speed"): the update on the
+# CPU and the GPU side by side, then the learning step on the GPU
+bench-gpu: install
+	$(BIN)/gim bench update compute.device=cpu
+	$(BIN)/gim bench update compute.device=cuda
+	$(BIN)/gim bench step compute.device=cuda
 
 reproduce: install
 	$(BIN)/gim reproduce budget=$(BUDGET)

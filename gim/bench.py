@@ -336,10 +336,11 @@ def bench_startup(overrides: list[str]) -> dict:
 TODAYS = ["compute.flush_denormal=false", "compute.lean_update=false"]  # the settings before issue 13
 
 
-def bench_learning_step(overrides: list[str], repeats: int = 3) -> dict:
+def bench_learning_step(overrides: list[str], repeats: int = 5) -> dict:
     """Control steps per second with learning, the project's settings against today's (SB3's update, acting
     and vector env, Adam unfused, subnormals kept), in this process, interleaved: phase 1's practice (one
-    cycle) and IM-MORL's training block (one block of the budget's ``episodes_per_preference``)."""
+    cycle) and IM-MORL's training block (one block of the budget's ``episodes_per_preference``).  The ratios
+    are the median over repeats of each repeat's pair (ours / today's), with their range."""
     import torch
 
     from gim.envs import make_env
@@ -372,14 +373,18 @@ def bench_learning_step(overrides: list[str], repeats: int = 3) -> dict:
     old1 = [*TODAYS, "skill_learning.ddpg.fused_adam=false"]
     old2 = [*TODAYS, "method.ddpg.fused_adam=false"]
     rates: dict[str, list[float]] = {"phase1_today": [], "phase1_ours": [], "im_morl_today": [], "im_morl_ours": []}
-    for r in range(repeats):  # the order alternates: whatever the first run of a process pays falls on both
-        for side in ("today", "ours") if r % 2 == 0 else ("ours", "today"):
-            rates[f"phase1_{side}"].append(phase1(old1 if side == "today" else []))
-            rates[f"im_morl_{side}"].append(im_morl(old2 if side == "today" else []))
+    for r in range(repeats):
+        for kind, run, old in (("phase1", phase1, old1), ("im_morl", im_morl, old2)):
+            # the two sides back to back, in alternating order (what the first of a pair pays falls on both)
+            for side in ("today", "ours") if r % 2 == 0 else ("ours", "today"):
+                rates[f"{kind}_{side}"].append(run(old if side == "today" else []))
     torch.set_flush_denormal(True)
     med = {k: float(np.median(v)) for k, v in rates.items()}
-    return {
-        **{f"{k}_steps_per_s": round(v, 1) for k, v in med.items()},
-        "phase1_ratio": round(med["phase1_ours"] / med["phase1_today"], 3),
-        "im_morl_ratio": round(med["im_morl_ours"] / med["im_morl_today"], 3),
-    }
+    out = {f"{k}_steps_per_s": round(v, 1) for k, v in med.items()}
+    for kind in ("phase1", "im_morl"):
+        # each repeat's pair measured seconds apart: their ratio is less exposed to a shared machine's swings
+        paired = np.array(rates[f"{kind}_ours"]) / np.array(rates[f"{kind}_today"])
+        out[f"{kind}_ratio"] = round(float(np.median(paired)), 3)
+        out[f"{kind}_ratio_range"] = [round(float(paired.min()), 3), round(float(paired.max()), 3)]
+    out["repeats"] = repeats
+    return out
