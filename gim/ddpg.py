@@ -30,7 +30,6 @@ class ActsFromTheStart:
 def soft_update(pairs, tau: float) -> None:
     """The target networks' Polyak step, ``target = (1 - tau) target + tau param``, as SB3's
     ``polyak_update`` computes it (a multiply and an add), in two ``_foreach`` calls per network."""
-
     with th.no_grad():
         for params, targets in pairs:
             th._foreach_mul_(targets, 1 - tau)
