@@ -10,6 +10,7 @@ from stable_baselines3.common.torch_layers import FlattenExtractor
 from stable_baselines3.common.vec_env import DummyVecEnv
 from stable_baselines3.td3.policies import Actor
 from torch import nn
+from torch.nn import functional as F
 
 
 class ActsFromTheStart:
@@ -93,9 +94,6 @@ class LeanUpdate:
     def train(self, gradient_steps: int, batch_size: int = 100) -> None:
         if not self._lean():
             return super().train(gradient_steps, batch_size)
-        import torch as th
-        import torch.nn.functional as F
-
         self.policy.set_training_mode(True)
         self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
         pairs = target_pairs(self.policy)
@@ -188,8 +186,6 @@ def mlp_forward(seq: nn.Sequential, x):
     """``seq(x)`` for a Sequential of ``Linear``, ``ReLU`` and ``Tanh`` layers, as their ``forward`` methods
     compute it (``F.linear``, ``F.relu``, ``torch.tanh``) without the per-module call machinery (hooks are
     not used here); any other layer is called as it is."""
-    import torch.nn.functional as F
-
     for m in seq:
         t = type(m)
         if t is nn.Linear:
