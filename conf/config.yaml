@@ -11,6 +11,10 @@ defaults:
 seed: 0            # run k uses seed k for the layout, for every method alike
 stationary: true   # false: every 100 episodes 25 % of the objects move
 runs_dir: runs
+env:
+  nonstationary:
+    # every protocol.blocks_between_moves training blocks (the paper's 100 episodes = 4 blocks of 25), at any budget
+    every_episodes: ${mul:${protocol.blocks_between_moves},${protocol.episodes_per_preference}}
 experiment: gim-morl
 
 hydra:

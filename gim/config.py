@@ -21,6 +21,9 @@ from omegaconf import MISSING, DictConfig, OmegaConf
 
 from gim.errors import UserError
 
+# ``${mul:a,b}`` in conf/: a product of two integers (the move interval in episodes from one in blocks)
+OmegaConf.register_new_resolver("mul", lambda a, b: int(a) * int(b), replace=True)
+
 
 class CameraBackend(str, Enum):
     raycast = "raycast"
@@ -117,9 +120,6 @@ class BudgetConfig:
     name: str = "smoke"
     bench_steps: int = 2000  # env steps per benchmark measurement
     seeds: int = 2  # runs per method, scenario and group in `gim reproduce` (seeds 0 .. n-1)
-    # phase 2: control steps per gradient step of the atomic-action learners (IM-MORL, OLS, TLO).
-    # 1 is SB3's and the paper's DDPG; skill_steps (5) gives them GIM-MORL's update count, one per skill
-    atomic_train_freq: int = 1
 
 
 @dataclass
@@ -205,7 +205,12 @@ class ProtocolConfig:
     train_episodes: int = 2500
     test_episodes: int = 250  # per test preference
     episodes_per_preference: int = 25  # a training block: one preference (OLS: weight, TLO: threshold)
-    eval_episodes: int = 5  # OLS and TLO: episodes that measure a policy's value vector
+    # OLS and TLO: the deterministic episodes at the end of each training block that measure a policy's value
+    # vector; part of the block (every method plays the same episodes); 0: the block's learning episodes' mean
+    eval_episodes: int = 5
+    # the non-stationary group moves objects every this many training blocks (paper: 100 episodes / 25 per
+    # block = 4); conf/config.yaml sets env.nonstationary.every_episodes from it
+    blocks_between_moves: int = 4
     # every learner keeps its replay buffer across preference blocks, rewards relabelled with the preference
     # served now (project choice, gim/morl/replay.py); false: empty at every block (Algorithm 2)
     relabel_replay: bool = True
@@ -525,8 +530,10 @@ POSITIVE = (
     "protocol.train_episodes",
     "protocol.test_episodes",
     "protocol.episodes_per_preference",
-    "protocol.eval_episodes",
+    "protocol.blocks_between_moves",
 )
+#: counts that may be 0
+NON_NEGATIVE = ("protocol.eval_episodes",)
 
 
 def check_values(cfg: DictConfig) -> None:
@@ -537,6 +544,10 @@ def check_values(cfg: DictConfig) -> None:
         value = OmegaConf.select(cfg, key)
         if value is not None and int(value) < 1:
             raise UserError(f"{key} must be at least 1 (got {value})")
+    for key in NON_NEGATIVE:
+        value = OmegaConf.select(cfg, key)
+        if value is not None and int(value) < 0:
+            raise UserError(f"{key} must be at least 0 (got {value})")
     if not 0 < float(cfg.env.nonstationary.fraction) <= 1:
         raise UserError(f"env.nonstationary.fraction must be in (0, 1] (got {cfg.env.nonstationary.fraction})")
 

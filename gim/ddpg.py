@@ -6,7 +6,9 @@ import numpy as np
 import torch as th
 from gymnasium import spaces
 from stable_baselines3 import DDPG
+from stable_baselines3.common.callbacks import StopTrainingOnMaxEpisodes
 from stable_baselines3.common.torch_layers import FlattenExtractor
+from stable_baselines3.common.type_aliases import TrainFrequencyUnit
 from stable_baselines3.common.vec_env import DummyVecEnv
 from stable_baselines3.td3.policies import Actor
 from torch import nn
@@ -280,6 +282,38 @@ class SkillDDPG(LeanUpdate, LeanActing, DDPG):
 
 class PolicyDDPG(LeanUpdate, ActsFromTheStart, LeanActing, DDPG):
     """SB3's DDPG acting with its policy from the first step (IM-MORL, OLS), with the lean update and acting."""
+
+
+class StopAfterEpisodes(StopTrainingOnMaxEpisodes):
+    """SB3's ``StopTrainingOnMaxEpisodes`` without losing the block's last transition.
+
+    SB3's ``collect_rollouts`` returns as soon as a callback says stop, before it stores the step in the replay
+    buffer and before the gradient step that follows it, so the last transition of every block (on TS the only
+    one that carries a treasure) would never be learned from.  Here the stopping step is stored and trained on
+    as SB3 would have done had it gone on: ``_update_info_buffer`` and ``_store_transition`` with the step's
+    own locals, then the rollout's gradient steps when the step completes a rollout of ``train_freq`` steps
+    past ``learning_starts``.  So the buffer holds every control step played (decisions, for HDDPG).
+    """
+
+    def _on_step(self) -> bool:
+        go_on = super()._on_step()
+        if not go_on:
+            m, loc = self.model, self.locals
+            m._update_info_buffer(loc["infos"], loc["dones"])
+            m._store_transition(
+                loc["replay_buffer"], loc["buffer_actions"], loc["new_obs"], loc["rewards"], loc["dones"], loc["infos"]
+            )
+            freq, steps = m.train_freq, int(loc["num_collected_steps"])
+            if freq.unit == TrainFrequencyUnit.STEP and steps == freq.frequency and m.num_timesteps > m.learning_starts:
+                gradient_steps = m.gradient_steps if m.gradient_steps >= 0 else steps
+                if gradient_steps > 0:
+                    m.train(batch_size=m.batch_size, gradient_steps=gradient_steps)
+        return go_on
+
+
+def learn_episodes(model, episodes: int) -> None:
+    """``model.learn`` for exactly ``episodes`` episodes, every transition stored (:class:`StopAfterEpisodes`)."""
+    model.learn(total_timesteps=10**9, callback=StopAfterEpisodes(int(episodes)), reset_num_timesteps=True)
 
 
 def prepare_replay(model, relabel: bool, learning_starts: int) -> None:

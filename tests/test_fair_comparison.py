@@ -9,7 +9,14 @@ import pytest
 
 from gim.config import compose, config_dir
 from gim.errors import UserError
-from gim.evaluation.rules import rule_differences, rules_of
+from gim.evaluation.rules import (
+    PAPER_RULES,
+    TEST_LEARNING,
+    older_rules,
+    rule_differences,
+    rules_of,
+    updates_per_control_step,
+)
 from gim.morl.methods import methods
 from gim.morl.methods.base import Floor, play
 from gim.morl.methods.ols import CornerSearch
@@ -21,7 +28,7 @@ from conftest import constant_library
 def test_every_method_meets_the_same_layouts_and_spends_the_whole_training_budget(tmp_path, monkeypatch):
     monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path}/mlflow.db")
     constant_library(tmp_path)
-    every = 3  # the smoke budget's env.nonstationary.every_episodes
+    every = 4  # the smoke budget's move interval: 4 training blocks of 1 episode
     frames, summaries = {}, {}
     for m in methods():
         cfg = compose(
@@ -54,12 +61,19 @@ def test_every_method_meets_the_same_layouts_and_spends_the_whole_training_budge
     # the object positions change exactly where the schedule moves them
     changed = (reference.layout_hash != reference.layout_hash.shift()).tolist()[1:]
     assert changed == [e % every == 0 for e in reference.episode[1:]]
-    # OLS and TLO measure their value vectors on bookkeeping rollouts, which never count as protocol episodes
-    for m in ("ols", "tlo"):
-        book = frames[m][frames[m].phase == "bookkeeping"]
-        assert len(book) == summaries[m]["bookkeeping_episodes"] == n_train * int(cfg.protocol.eval_episodes)
-        assert (book.episode == -1).all()
-    assert summaries["gim_morl"]["bookkeeping_episodes"] == 0
+    # every method interacts with the world equally: the same episodes per phase, no bookkeeping rollouts besides,
+    # and control steps that differ only as episode lengths do (each episode lasts 1 to 150 steps)
+    n_test = 10 * int(cfg.protocol.test_episodes)
+    learners = [m for m in frames if m not in methods("floor")]
+    for m in frames:
+        used, steps = summaries[m]["env_episodes_used"], summaries[m]["control_steps_used"]
+        assert used == {"train": n_train if m in learners else 0, "bookkeeping": 0, "test": n_test}
+        for phase in ("train", "test"):
+            assert steps[phase] == int(frames[m][frames[m].phase == phase].length.sum())
+            assert used[phase] <= steps[phase] <= 150 * used[phase]
+    spread = 149 * n_train
+    train_steps = [summaries[m]["control_steps_used"]["train"] for m in learners]
+    assert max(train_steps) - min(train_steps) <= spread
 
 
 def test_the_training_blocks_are_the_same_for_every_method_and_the_last_may_be_short():
@@ -115,13 +129,40 @@ def test_ols_with_reuse_a_remeasured_member_opens_a_new_corner_weight():
 
 def test_one_rule_for_all_names_every_rule_that_differs_from_the_paper():
     default = rules_of(compose(["budget=default"]))
-    assert default == {"relabel_replay": True, "atomic_train_freq": 5, "test_learning": True, "nonstationary_every": 6}
+    assert default == {
+        "rules_version": 2,
+        "relabel_replay": True,
+        "updates_per_control_step": 1.0,
+        "test_learning": TEST_LEARNING[True],
+        "blocks_between_moves": 4.0,
+    }
+    # the paper budget differs only in online test learning for every method, which is the project's rule
     paper = rules_of(compose(["budget=paper"]))
-    assert rule_differences([paper]) == []
+    assert rule_differences([paper]) == [PAPER_RULES["test_learning"][1].format(value=TEST_LEARNING[True])]
+    assert "the project's rule" in TEST_LEARNING[True]
     lines = rule_differences([default, default])
-    assert len(lines) == 3
-    assert lines[1].startswith("IM-MORL, OLS and TLO make one gradient step per 5 control steps")
-    assert "every 6 episodes" in lines[2]
+    assert len(lines) == 2 and lines[0].startswith("every learner keeps its replay buffer")
+    # every learner, HDDPG included, makes one gradient step per control step
+    for m in ("gim_morl", "im_morl", "ols", "tlo", "gim_morl_drift"):
+        assert updates_per_control_step(compose([f"method={m}", "budget=default"])) == 1.0
+    # a run recorded under the first rules is named as such, with what it differed in
+    old = {"relabel_replay": True, "atomic_train_freq": 5, "test_learning": True, "nonstationary_every": 6}
+    assert older_rules([old, default]) == 1
+    lines = rule_differences([old])
+    assert any(line.startswith("IM-MORL, OLS and TLO make one gradient step per 5 control steps") for line in lines)
+    assert any("every 6 episodes" in line for line in lines)
+
+
+def test_layouts_move_every_four_training_blocks_at_every_budget():
+    """The paper's regime: 25 % of the objects every 100 episodes with 25-episode blocks, 4 blocks between moves."""
+    for budget in ("smoke", "default", "paper"):
+        cfg = compose([f"budget={budget}"])
+        assert int(cfg.env.nonstationary.every_episodes) == 4 * int(cfg.protocol.episodes_per_preference)
+    assert int(compose(["budget=paper"]).env.nonstationary.every_episodes) == 100
+    assert int(compose(["budget=default"]).env.nonstationary.every_episodes) == 40
+    cfg = compose(["budget=default", "protocol.blocks_between_moves=2"])
+    assert int(cfg.env.nonstationary.every_episodes) == 20
+    assert int(compose(["env.nonstationary.every_episodes=30"]).env.nonstationary.every_episodes) == 30
 
 
 def test_every_learner_reads_the_same_replay_and_test_rules():

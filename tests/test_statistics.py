@@ -5,7 +5,15 @@ import pandas as pd
 import pytest
 
 from gim.evaluation.claims import learned_table, phase1_claims, phase2_claims, scenario_stats
-from gim.evaluation.stats import comparison_table, hodges_lehmann, signed_rank_null_cdf, vargha_delaney_a12
+from gim.evaluation.stats import (
+    comparison_table,
+    exact_signed_rank_p,
+    hodges_lehmann,
+    min_wilcoxon_p,
+    paired_wilcoxon,
+    signed_rank_null_cdf,
+    vargha_delaney_a12,
+)
 from gim.evaluation.verdicts import (
     CONTRADICTED,
     NOT_REPRODUCED,
@@ -13,6 +21,7 @@ from gim.evaluation.verdicts import (
     UNTESTABLE,
     direction_verdict,
     learned,
+    pair_gate,
     percentage,
     reward_range,
     scale_free,
@@ -84,45 +93,69 @@ def test_every_significance_verdict():
     v = significance_verdict(_rows(six, {"ols": {s: 0.0 for s in range(6)}, "tlo": {s: 0.0 for s in range(6)}}))
     assert v.verdict == UNTESTABLE and "attainable Holm p 0.062" in v.reason
     assert significance_verdict(better, missing=["tlo has no runs on TS (stationary)"]).verdict == UNTESTABLE
-    v = significance_verdict(better, not_learned=["OLS"])
-    assert v.verdict == UNTESTABLE and v.reason == "OLS did not beat the floors"
+    # the learned gate is per comparison: a pair is untestable only when neither method beat the floors
+    v = significance_verdict(better, gated={"ols": "neither GIM-MORL nor OLS beat the floors"})
+    assert v.verdict == UNTESTABLE and v.reason == "neither GIM-MORL nor OLS beat the floors"
+    v = significance_verdict(better, notes=["OLS did not beat the floors"])
+    assert v.verdict == REPRODUCED and v.reason.endswith("; OLS did not beat the floors")
+    # a testable pair that is not significant is evidence against the claim, whatever the gated pair says
+    v = significance_verdict(
+        _rows(ours, {"ols": noise, "tlo": {s: float(s) for s in TEN}}), gated={"tlo": "neither beat the floors"}
+    )
+    assert v.verdict == NOT_REPRODUCED and "ols" in v.reason
     same = _rows(ours, {"ols": dict(ours)})
     assert "degenerate" in significance_verdict(same).reason
 
 
-def test_direction_claims_and_their_contradiction():
+def test_direction_claims_rest_on_the_holm_p_not_on_the_means():
     ours = {s: 10.0 + s for s in TEN}
     row = _rows(ours, {"im_morl": {s: 20.0 + s for s in TEN}})[0]
-    assert direction_verdict(True, row).verdict == REPRODUCED
-    assert direction_verdict(False, row).verdict == CONTRADICTED
-    weak = _rows(ours, {"im_morl": {s: 10.0 + s + (1.0 if s % 2 else -0.5) for s in TEN}})[0]
-    assert direction_verdict(False, weak).verdict == NOT_REPRODUCED
+    assert direction_verdict(row).verdict == CONTRADICTED
+    above = _rows(ours, {"im_morl": {s: float(s) for s in TEN}})[0]
+    assert direction_verdict(above).verdict == REPRODUCED
+    # ahead in the means, not significantly: a direction that could have come out by chance is not evidence
+    weak = _rows(ours, {"im_morl": {s: 10.0 + s - (1.0 if s % 2 else -0.5) for s in TEN}})[0]
+    assert weak["mean_ours"] > weak["mean_theirs"]
+    v = direction_verdict(weak)
+    assert v.verdict == NOT_REPRODUCED and v.reason.startswith("the means go as stated, not significantly")
+    # the Holm p, not the raw p, decides a contradiction: one family of three, raw p 0.029, Holm p 0.088
+    d = [-3.0, -2.5, -4.0, -1.0, -2.0, 2.1, -3.5, -1.5, 1.0, -2.2]
+    rows = _rows(ours, {"im_morl": {s: ours[s] - d[s] for s in TEN}, "a": ours, "b": ours})
+    r = rows[0]
+    assert r["p"] < 0.05 <= r["p_holm"]
+    assert direction_verdict(r).verdict == NOT_REPRODUCED
 
 
-def test_learned_needs_both_floors_and_falls_back_to_80_percent_of_seeds():
+def test_learned_needs_both_floors_and_is_untestable_where_the_floor_test_cannot_reach_005():
     ours = {s: 10.0 + s for s in TEN}
     floors = {"random_skills": {s: float(s) for s in TEN}, "random_actions": {s: float(s) - 5 for s in TEN}}
     assert learned(ours, floors)[0] is True
     floors["random_skills"] = {s: 10.0 + s + (1.0 if s % 2 else -1.0) for s in TEN}
     assert learned(ours, floors)[0] is False
-    five = {s: 10.0 + s for s in range(5)}  # 5 pairs: the floor test is untestable, 80 % of seeds decides
-    ok, why = learned(five, {"random_actions": {0: 11.0, 1: 0.0, 2: 0.0, 3: 0.0, 4: 0.0}})
-    assert ok is True and "80 %" in why
-    ok, _ = learned(five, {"random_actions": {0: 11.0, 1: 12.0, 2: 0.0, 3: 0.0, 4: 0.0}})
-    assert ok is False
+    five = {s: 10.0 + s for s in range(5)}  # 5 pairs: the floor test cannot reach 0.05, no fallback
+    ok, why = learned(five, {"random_actions": {s: 0.0 for s in range(5)}})
+    assert ok is None and why == "untestable (attainable p 0.062 against the floors)"
     assert learned(ours, {})[0] is None
 
 
-def test_phase_1_ties_at_the_ceiling_are_ties_not_failures():
-    gime = {s: 1.0 for s in SKILL_NAMES}
-    rnd = {s: 1.0 for s in SKILL_NAMES}
-    gime["bounce_back"], rnd["bounce_back"] = 0.6, 0.4
-    rows = {s: {"p_holm": 1.0, "hl": 0.0} for s in SKILL_NAMES}
+def test_phase_1_needs_significance_per_skill_and_ties_at_the_ceiling_are_ties():
+    better = {"p_holm": 0.01, "hl": 0.2, "can_reach_005": True, "attainable_p": 0.02}
+    gime = {s: 0.9 for s in SKILL_NAMES}
+    rnd = {s: 0.5 for s in SKILL_NAMES}
+    rows = {s: dict(better) for s in SKILL_NAMES}
+    assert skills_verdict(gime, rnd, rows).verdict == REPRODUCED
+    # higher on every skill, but not significantly on one: not reproduced
+    rows["bounce_back"] = {"p_holm": 0.2, "hl": 0.1, "can_reach_005": True, "attainable_p": 0.02}
     v = skills_verdict(gime, rnd, rows)
-    assert v.verdict == REPRODUCED and "9 tied at the ceiling" in v.reason
-    assert skills_verdict(rnd | {"bounce_back": 1.0}, rnd | {"bounce_back": 1.0}, rows).verdict == UNTESTABLE
+    assert v.verdict == NOT_REPRODUCED and v.reason == "not significantly better on bounce_back"
+    # a tie at the ceiling is not a win
+    rows["bounce_back"] = dict(better)
+    gime["move_forward"] = rnd["move_forward"] = 1.0
+    rows["move_forward"] = {"p_holm": 1.0, "hl": 0.0, "can_reach_005": False, "attainable_p": 1.0}
+    v = skills_verdict(gime, rnd, rows)
+    assert v.verdict == NOT_REPRODUCED and v.reason == "tied at the ceiling on move_forward"
     gime["turn_around"], rnd["turn_around"] = 0.2, 0.9
-    rows["turn_around"] = {"p_holm": 0.01, "hl": -0.7}
+    rows["turn_around"] = {"p_holm": 0.01, "hl": -0.7, "can_reach_005": True, "attainable_p": 0.02}
     assert skills_verdict(gime, rnd, rows).verdict == CONTRADICTED
 
 
@@ -155,7 +188,7 @@ def test_phase_2_claims_on_hand_made_records():
     # SAR has no runs at all: untestable, runs missing
     sar = claims["non-stationary SAR: GIM-MORL significantly best on median reward, by 57 % on average"]
     assert sar["verdict"] == UNTESTABLE and sar["reason"].startswith("runs missing")
-    # a comparator that learned nothing makes the claim untestable
+    # a comparator that learned nothing no longer hides the evidence: GIM-MORL learned, so the pair is tested
     df2 = _runs(
         {"gim_morl": 60.0, "im_morl": 40.0, "ols": 10.0, "tlo": 35.0, "random_skills": 10.0, "random_actions": 5.0}
     )
@@ -163,7 +196,21 @@ def test_phase_2_claims_on_hand_made_records():
     learnt2 = learned_table(df2, paper, floors)
     c = {c["claim"]: c for c in phase2_claims(df2, stats2, learnt2, paper, labels)}
     ts2 = c["non-stationary TS: GIM-MORL significantly best on median reward, by 30 % on average"]
-    assert ts2["verdict"] == UNTESTABLE and ts2["reason"] == "OLS did not beat the floors"
+    assert ts2["verdict"] == REPRODUCED and ts2["reason"].endswith("; OLS did not beat the floors")
+    # GIM-MORL at the floors and OLS above them (TS non-stationary at the default budget, rules version 1): the
+    # comparison with OLS is computed and says "not reproduced"; the pairs where neither learned are untestable
+    df3 = _runs(
+        {"gim_morl": 10.0, "im_morl": 10.0, "ols": 11.0, "tlo": 10.0, "random_skills": 10.0, "random_actions": 5.0},
+        noise=2.0,
+    )
+    df3.loc[df3.method == "ols", "sum_median"] += 20.0
+    stats3 = {("nonstationary", "ts"): scenario_stats(df3, "nonstationary", "ts", paper, floors)}
+    learnt3 = learned_table(df3, paper, floors)
+    assert learnt3[("nonstationary", "ts", "ols")][0] is True
+    assert learnt3[("nonstationary", "ts", "gim_morl")][0] is False
+    c3 = {c["claim"]: c for c in phase2_claims(df3, stats3, learnt3, paper, labels)}
+    ts3 = c3["non-stationary TS: GIM-MORL significantly best on median reward, by 30 % on average"]
+    assert ts3["verdict"] == CONTRADICTED and "GIM_MORL vs OLS significantly the other way" in ts3["reason"]
 
 
 def test_phase_1_claims_on_hand_made_records():
@@ -177,13 +224,79 @@ def test_phase_1_claims_on_hand_made_records():
     assert claims[1]["verdict"] == NOT_REPRODUCED  # every margin is 0.3: the top two are not the paper's
 
 
-def test_a_significant_opposite_contradicts_even_where_a_method_learned_nothing():
+def test_the_learned_gate_is_per_pair():
+    status = {"GIM-MORL": False, "OLS": True, "TLO": None}
+    assert pair_gate("GIM-MORL", "OLS", status) == (False, "GIM-MORL did not beat the floors")
+    assert pair_gate("GIM-MORL", "TLO", status) == (True, "neither GIM-MORL nor TLO beat the floors")
+    assert pair_gate("OLS", "OLS", status) == (False, "")
     ours = {s: 10.0 + s for s in TEN}
     worse = _rows(ours, {"ols": {s: 20.0 + s for s in TEN}, "tlo": {s: float(s) for s in TEN}})
-    assert significance_verdict(worse, not_learned=["GIM-MORL"]).verdict == CONTRADICTED
+    # a significant opposite in a pair where one method learned contradicts the claim
+    v = significance_verdict(worse, notes=["GIM-MORL did not beat the floors"])
+    assert v.verdict == CONTRADICTED and "ols significantly the other way" in v.reason
+    # between two methods that both learned nothing it says nothing
+    v = significance_verdict(worse, gated={"ols": "neither", "tlo": "neither"})
+    assert v.verdict == UNTESTABLE
     row = _rows(ours, {"im_morl": {s: 20.0 + s for s in TEN}})[0]
-    assert direction_verdict(False, row, not_learned=["GIM-MORL"]).verdict == CONTRADICTED
-    assert direction_verdict(True, row, not_learned=["GIM-MORL"]).verdict == UNTESTABLE
+    assert direction_verdict(row, gated="neither GIM-MORL nor IM-MORL beat the floors").verdict == UNTESTABLE
+
+
+def test_the_ranking_claim_has_its_pairs_fixed_before_the_data_in_one_holm_family():
+    paper = ["gim_morl", "im_morl", "ols", "tlo"]
+    floors = ["random_skills", "random_actions"]
+    labels = {m: m.upper() for m in paper + floors}
+    spec = {"gim_morl": 40.0, "im_morl": 35.0, "ols": 60.0, "tlo": 55.0, "random_skills": 10.0, "random_actions": 5.0}
+    df = _runs(spec, group="stationary")
+    stats = {("stationary", "ts"): scenario_stats(df, "stationary", "ts", paper, floors)}
+    claims = phase2_claims(df, stats, learned_table(df, paper, floors), paper, labels)
+    rank = next(c for c in claims if c["claim"].startswith("stationary TS: OLS and TLO"))
+    assert [r["label"] for r in rank["rows"]] == [
+        "OLS vs GIM_MORL",
+        "OLS vs IM_MORL",
+        "TLO vs GIM_MORL",
+        "TLO vs IM_MORL",
+    ]
+    assert rank["verdict"] == REPRODUCED
+    # TLO level with GIM-MORL: the means may still put OLS and TLO on top, the family says not reproduced
+    df2 = _runs(spec | {"tlo": 40.5}, group="stationary", noise=3.0)
+    stats2 = {("stationary", "ts"): scenario_stats(df2, "stationary", "ts", paper, floors)}
+    rank2 = next(
+        c
+        for c in phase2_claims(df2, stats2, learned_table(df2, paper, floors), paper, labels)
+        if c["claim"].startswith("stationary TS: OLS and TLO")
+    )
+    assert rank2["verdict"] == NOT_REPRODUCED and "TLO vs GIM_MORL" in rank2["reason"]
+
+
+def test_the_signed_rank_test_is_exact_with_ties_and_zeros():
+    from scipy.stats import wilcoxon
+
+    rng = np.random.default_rng(3)
+    for n in (4, 7, 10, 13):
+        d = rng.normal(size=n)
+        assert exact_signed_rank_p(d)[1] == pytest.approx(wilcoxon(d, method="exact").pvalue)
+    # 15 seeds, 5 non-zero differences all positive: SciPy's default gives 0.043, below what 5 pairs can reach
+    ours = {s: float(s) + (1.0 + s if s < 5 else 0.0) for s in range(15)}
+    theirs = {s: float(s) for s in range(15)}
+    row = paired_wilcoxon(ours, theirs)
+    assert row["n_nonzero"] == 5 and row["min_p"] == pytest.approx(0.0625)
+    assert row["p"] >= row["min_p"] and row["p"] == pytest.approx(0.0625)
+    # ties among the differences: every sign pattern over the mid-ranks, counted by hand (ranks 1.5, 1.5, 3)
+    t, p = exact_signed_rank_p(np.array([1.0, -1.0, 2.0]))
+    patterns = [a + b + c for a in (0, 1.5) for b in (0, 1.5) for c in (0, 3)]
+    assert t == 4.5 and p == pytest.approx(
+        min(1, 2 * min(np.mean([x <= 4.5 for x in patterns]), np.mean([x >= 4.5 for x in patterns])))
+    )
+    assert min_wilcoxon_p(5) == pytest.approx(0.0625)
+
+
+def test_hodges_lehmann_uses_the_tests_pairs_and_says_when_it_is_approximate():
+    ours = {s: float(s) + (3.0 if s < 4 else 0.0) for s in range(10)}
+    row = paired_wilcoxon(ours, {s: float(s) for s in range(10)})
+    assert row["hl"] == 3.0  # the non-zero differences only; with the six zeros it would be 1.5
+    assert row["hl_approximate"]  # the Walsh averages of four equal differences tie
+    d = {s: float(s) + 0.1 * 2**s for s in range(10)}
+    assert not paired_wilcoxon(d, {s: float(s) for s in range(10)})["hl_approximate"]
 
 
 def test_a_missing_floor_makes_learned_unknown_not_a_family_of_one():

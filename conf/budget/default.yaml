@@ -4,7 +4,6 @@ budget:
   name: default
   bench_steps: 2000
   seeds: 10      # with 10 non-zero pairs a two-sided Wilcoxon test reaches p = 0.002
-  atomic_train_freq: 5   # IM-MORL, OLS, TLO: one gradient step per 5 control steps, as HDDPG's one per skill
 skill_learning:
   cycles: 40             # GIME tries every skill once first; 40 uniform draws miss a given skill with p = 1.5 %
   episodes_per_cycle: 4
@@ -17,6 +16,3 @@ protocol:
   test_episodes: 5       # a median of 5 episodes per test preference (of 2 it is a mean)
   episodes_per_preference: 10   # 24 blocks: at least twice the explorer's 11 candidates, every TLO threshold trained
   eval_episodes: 2
-env:
-  nonstationary:
-    every_episodes: 6    # the paper's rate per run: 48 moves in 290 episodes (paper: 50 in 5000)

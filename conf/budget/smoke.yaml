@@ -16,8 +16,5 @@ protocol:
   train_episodes: 6
   test_episodes: 1
   episodes_per_preference: 1
-  eval_episodes: 1
+  eval_episodes: 0       # a block of 1 episode: OLS's and TLO's value is that episode's return
   preference_step: 0.5   # 3 candidate preferences: 6 training blocks let the explorer choose
-env:
-  nonstationary:
-    every_episodes: 3

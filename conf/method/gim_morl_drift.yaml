@@ -8,6 +8,7 @@ label: drift-aware GIM-MORL
 role: extension
 target: gim.morl.methods.gim_morl_drift:DriftAwareGIMMORL
 ddpg:
+  gradient_steps: ${method.skill_steps}   # one gradient step per control step: skill_steps per decision
   learning_starts: 20   # as GIM-MORL's
 drift:
   detector: adwin

@@ -7,4 +7,4 @@ label: IM-MORL
 role: paper
 target: gim.morl.methods.im_morl:IMMORL
 ddpg:
-  train_freq: ${budget.atomic_train_freq}   # control steps per gradient step
+  train_freq: 1   # one gradient step per control step, as every learner (the paper's DDPG)

@@ -7,4 +7,4 @@ label: OLS
 role: paper
 target: gim.morl.methods.ols:OLS
 ddpg:
-  train_freq: ${budget.atomic_train_freq}   # control steps per gradient step
+  train_freq: 1   # one gradient step per control step, as every learner (the paper's DDPG)

@@ -7,4 +7,4 @@ label: TLO
 role: paper
 target: gim.morl.methods.tlo:TLO
 ddpg:
-  train_freq: ${budget.atomic_train_freq}   # control steps per gradient step
+  train_freq: 1   # one gradient step per control step, as every learner (the paper's DDPG)

@@ -16,12 +16,14 @@ import pandas as pd
 from gim.evaluation.records import per_seed
 from gim.evaluation.stats import comparison_table, holm, paired_wilcoxon
 from gim.evaluation.verdicts import (
+    FLOOR_MISSING,
     UNTESTABLE,
     Verdict,
     direction_verdict,
     learned,
+    pair_gate,
     percentage,
-    ranking_top2_verdict,
+    ranking_verdict,
     reward_range,
     scale_free,
     significance_verdict,
@@ -84,7 +86,8 @@ def phase1_claims(sk: pd.DataFrame) -> list[dict]:
     if len(below) < 2:
         v2 = Verdict(UNTESTABLE, "fewer than two skills below the ceiling")
     else:
-        v2 = direction_verdict(holds, None)
+        # a ranking of margins has no test: the direction is reported as it is
+        v2 = Verdict("reproduced" if holds else "not reproduced", "the margins' order, no test")
     out.append(_claim("the margin is largest on bounce back and turn around", f"largest: {', '.join(top2)}", v2))
     return out
 
@@ -124,72 +127,111 @@ def _missing(df, methods, scen, group) -> list[str]:
     return [f"{m} has no runs on {scen.upper()} ({group})" for m in methods if not per_seed(df, m, scen, group, "hv")]
 
 
-def _not_learned(learnt: dict, methods, scen, group) -> list[str]:
-    return [m for m in methods if learnt.get((group, scen, m), (None, ""))[0] is False]
-
-
 def _no_floor(learnt: dict, methods, scen, group) -> list[str]:
-    return [m for m in methods if (group, scen, m) in learnt and learnt[(group, scen, m)][0] is None]
+    """Methods whose floor runs are missing (the claim is then untestable: runs missing)."""
+    return [m for m in methods if (group, scen, m) in learnt and learnt[(group, scen, m)][1].startswith(FLOOR_MISSING)]
+
+
+def _status(learnt: dict, methods, scen, group, labels) -> dict[str, bool | None]:
+    """Label -> did it beat the floors (True / False / None: untestable or unknown)."""
+    return {labels[m]: learnt.get((group, scen, m), (None, ""))[0] for m in methods}
+
+
+def _gates(rows: list[dict], status: dict, labels) -> tuple[dict[str, str], list[str]]:
+    """Per row (its ``label``): the learned gate of its pair (:func:`pair_gate`), and the notes of the rest."""
+    gated, notes = {}, []
+    for r in rows:
+        shut, why = pair_gate(labels.get(r["a"], r["a"]), labels.get(r["b"], r["b"]), status)
+        if shut:
+            gated[r["label"]] = why
+        elif why:
+            notes.append(why)
+    return gated, notes
+
+
+def _pair_rows(df, pairs: list[tuple[str, str]], scen, group, col, labels) -> list[dict]:
+    """One Holm family of paired tests, each row "a minus b", labelled "A vs B"."""
+    rows = []
+    for a, b in pairs:
+        r = paired_wilcoxon(per_seed(df, a, scen, group, col), per_seed(df, b, scen, group, col))
+        rows.append({"method": b, "a": a, "b": b, "label": f"{labels[a]} vs {labels[b]}", **r})
+    for r, adj, att in zip(rows, holm([r["p"] for r in rows]), holm([r["min_p"] for r in rows]), strict=True):
+        r.update(p_holm=adj, attainable_p=att, can_reach_005=att < 0.05)
+    return rows
 
 
 def _fmt(x: float, d: int = 2) -> str:
     return "n/a" if x is None or not np.isfinite(x) else f"{x:.{d}f}"
 
 
+def _row_text(r: dict, labels) -> str:
+    approx = " (approximate: tied Walsh averages)" if r.get("hl_approximate") else ""
+    return (
+        f"{r['label']}: Holm p {_fmt(r['p_holm'], 3)} (attainable {_fmt(r['attainable_p'], 3)}), "
+        f"HL {_fmt(r['hl'])} [{_fmt(r['hl_low'])}, {_fmt(r['hl_high'])}]{approx}, A12 {_fmt(r['a12'])}"
+    )
+
+
 def phase2_claims(df: pd.DataFrame, stats: dict, learnt: dict, paper: list[str], labels: dict) -> list[dict]:
     """The paper's phase-2 claims, one per scenario (the paper states them per scenario)."""
     claims = []
-    lab = lambda ms: [labels[m] for m in ms]  # noqa: E731
     for scen in PAPER_SCENARIOS:
-        st = stats.get(("stationary", scen))
-        missing = _missing(df, paper, scen, "stationary")
-        # the claim is about OLS and TLO: they must have learned for their rank to mean something
-        nl = lab(_not_learned(learnt, ["ols", "tlo"], scen, "stationary"))
-        nofloor = _no_floor(learnt, paper, scen, "stationary")
-        if nofloor:
-            missing = missing + ["floor runs missing"]
+        group = "stationary"
+        status = _status(learnt, paper, scen, group, labels)
+        missing = _missing(df, paper, scen, group)
+        if _no_floor(learnt, paper, scen, group):
+            missing = missing + [FLOOR_MISSING]
+        # the pairs fixed before the data: each of OLS, TLO against each of GIM-MORL, IM-MORL (one Holm family)
+        rank_pairs = [(a, b) for a in ("ols", "tlo") for b in (OURS, "im_morl") if a in paper and b in paper]
+        rows = [] if missing else _pair_rows(df, rank_pairs, scen, group, "sum_median", labels)
+        gated, notes = _gates(rows, status, labels)
+        v = ranking_verdict(rows, missing, gated, notes)
+        st = stats.get((group, scen))
         means = st["means"] if st else {}
-        per = {m: per_seed(df, m, scen, "stationary", "sum_median") for m in paper}
-        v, top = ranking_top2_verdict(means, per, {"ols", "tlo"}, missing, nl)
+        top = sorted(means, key=lambda m: -means[m])[:2]
+        measured = f"highest means: {', '.join(labels[m] for m in top) or 'n/a'}"
+        if rows:
+            measured += "; " + "; ".join(_row_text(r, labels) for r in rows)
         claims.append(
             _claim(
                 f"stationary {scen.upper()}: OLS and TLO achieve the highest sum of median rewards",
-                f"highest: {', '.join(lab(top)) or 'n/a'}",
+                measured,
                 v,
+                rows=rows,
             )
         )
-        mo = {OURS, "im_morl"}
+        mo = [OURS, "im_morl"]
         row = st["sum_median"].get("im_morl") if st else None
-        holds = bool(row) and row["mean_ours"] > row["mean_theirs"]
-        miss = _missing(df, mo, scen, "stationary")
-        if _no_floor(learnt, mo, scen, "stationary"):
-            miss.append("floor runs missing")
-        v = direction_verdict(holds, row, miss, lab(_not_learned(learnt, mo, scen, "stationary")))
-        measured = f"{_fmt(row['mean_ours'])} vs {_fmt(row['mean_theirs'])}" if row else "n/a"
+        miss = _missing(df, mo, scen, group)
+        if _no_floor(learnt, mo, scen, group):
+            miss.append(FLOOR_MISSING)
+        shut, why = pair_gate(labels[OURS], labels["im_morl"], status)
+        if row is not None:
+            row = {**row, "label": f"{labels[OURS]} vs {labels['im_morl']}"}
+        v = direction_verdict(row, miss, why if shut else "", [] if shut else [why])
+        measured = f"{_fmt(row['mean_ours'])} vs {_fmt(row['mean_theirs'])}; {_row_text(row, labels)}" if row else "n/a"
         claims.append(_claim(f"stationary {scen.upper()}: GIM-MORL above IM-MORL", measured, v))
     hv_pcts = []
     for scen in PAPER_SCENARIOS:
-        st = stats.get(("nonstationary", scen))
-        missing = _missing(df, paper, scen, "nonstationary")
-        if _no_floor(learnt, paper, scen, "nonstationary"):
-            missing = missing + ["floor runs missing"]
-        nl = lab(_not_learned(learnt, paper, scen, "nonstationary"))
-        for col, _what, paper_gain in (
-            ("sum_median", "median reward", PAPER_NONSTATIONARY_GAIN[scen]),
-            ("hv", "hypervolume", None),
-        ):
-            rows = list(st[col].values()) if st else []
-            v = significance_verdict(rows, missing, nl)
+        group = "nonstationary"
+        st = stats.get((group, scen))
+        status = _status(learnt, paper, scen, group, labels)
+        missing = _missing(df, paper, scen, group)
+        if _no_floor(learnt, paper, scen, group):
+            missing = missing + [FLOOR_MISSING]
+        for col, paper_gain in (("sum_median", PAPER_NONSTATIONARY_GAIN[scen]), ("hv", None)):
+            rows = [
+                {**r, "a": OURS, "b": r["method"], "label": f"{labels[OURS]} vs {labels[r['method']]}"}
+                for r in (st[col].values() if st else [])
+            ]
+            gated, notes = _gates(rows, status, labels)
+            v = significance_verdict(rows, missing, gated, notes)
             pcts = [r["pct"] for r in rows if np.isfinite(r["pct"])]
             why = sorted({r["pct_why"] for r in rows if not np.isfinite(r["pct"])}) or ["runs missing"]
             gain = float(np.mean(pcts)) if pcts and len(pcts) == len(rows) else float("nan")
             if col == "hv":
                 hv_pcts.append(gain)
-            parts = [
-                f"{labels[r['method']]}: Holm p {_fmt(r['p_holm'], 3)} (attainable {_fmt(r['attainable_p'], 3)}), "
-                f"HL {_fmt(r['hl'])} [{_fmt(r['hl_low'])}, {_fmt(r['hl_high'])}], A12 {_fmt(r['a12'])}"
-                for r in rows
-            ]
+            parts = [_row_text(r, labels) for r in rows]
             magnitude = f"mean gain {_fmt(gain, 1)} %" if np.isfinite(gain) else f"mean gain n/a ({'; '.join(why)})"
             if col == "sum_median":
                 sf = [r["scale_free"] for r in rows if np.isfinite(r["scale_free"])]
@@ -208,13 +250,13 @@ def phase2_claims(df: pd.DataFrame, stats: dict, learnt: dict, paper: list[str],
         v = Verdict("reproduced", "significant in every scenario")
     elif "contradicted" in verdicts:
         v = Verdict("contradicted", "significantly worse in a scenario")
-    elif UNTESTABLE in verdicts:
+    elif "not reproduced" in verdicts:
+        v = Verdict("not reproduced", "not significant in every scenario")
+    else:
         where = [
             c["claim"].split(":")[0].removeprefix("non-stationary ") for c in hv_rows if c["verdict"] == UNTESTABLE
         ]
         v = Verdict(UNTESTABLE, "untestable in " + ", ".join(where))
-    else:
-        v = Verdict("not reproduced", "not significant in every scenario")
     claims.append(
         _claim(
             f"non-stationary: GIM-MORL best on hypervolume, by {PAPER_HV_GAIN:.0f} % on average over the scenarios",

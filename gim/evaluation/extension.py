@@ -7,8 +7,10 @@ detector finds the layout moves.  Pure functions over tables and run folders; no
   cell by the report's rules ("better than GIM-MORL").
 - **Detection** (``drift.json`` of each run): in the non-stationary group, per layout move (the first protocol
   episode of a new layout), the episodes until the first alarm before the next move (the delay), and the moves no
-  alarm followed (missed); in the stationary group, where nothing moves, every alarm is false: alarms per 100
-  episodes.  Mean and standard deviation over seeds.
+  alarm followed (missed); the agent's delay (alarms are handled when a block ends: to the first block that
+  acted on the alarm); whether the alarms are tied to the moves at all, by a circular-shift permutation test
+  of the alarm times against the move times (pooled over seeds); in the stationary group, where nothing
+  moves, every alarm is false: alarms per 100 episodes.  Mean and standard deviation over seeds.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ import pandas as pd
 from gim.evaluation.records import per_seed
 from gim.evaluation.stats import ALPHA, holm, paired_wilcoxon
 from gim.evaluation.verdicts import significance_verdict
-from gim.morl.drift import detection_delays, false_alarms_per_100
+from gim.morl.drift import agent_delays, circular_shift_p, detection_delays, false_alarms_per_100, pooled_shift_p
 
 OURS = "gim_morl"
 
@@ -59,6 +61,9 @@ def run_detection(run: Path) -> dict | None:
     moves = [int(e) for e in first[1:]]
     horizon = int(np.diff(first).min()) if len(first) > 1 else len(episodes)
     delays, missed = detection_delays(moves, alarms, horizon)
+    has_blocks = {"phase", "block"} <= set(episodes.columns)
+    starts = episodes.groupby(["phase", "block"]).episode.min().tolist() if has_blocks else []
+    detected, shift_p, null = circular_shift_p(moves, alarms, horizon, len(episodes))
     rate = len(alarms) / max(len(episodes), 1)
     ends = [*moves[1:], len(episodes)] if moves else []
     windows = [b - a for a, b in zip(moves, ends, strict=True)]
@@ -70,6 +75,10 @@ def run_detection(run: Path) -> dict | None:
         "alarms": alarms,
         "moves": moves,
         "delays": delays,
+        "agent_delays": agent_delays(moves, alarms, horizon, starts),
+        "detected": detected,
+        "shift_p": shift_p,
+        "shift_null": null,
         "missed": missed,
         "episodes": len(episodes),
         "false_per_100": false_alarms_per_100(alarms, len(episodes)) if not moves else float("nan"),
@@ -92,6 +101,8 @@ def detection_table(runs: Path | None, ext: str, scenarios: list[str]) -> list[d
             if not found:
                 continue
             per_seed_delay = [np.mean(d["delays"]) for d in found.values() if d["delays"]]
+            per_seed_agent = [np.mean(d["agent_delays"]) for d in found.values() if d["agent_delays"]]
+            with_moves = [d for d in found.values() if d["moves"]]
             shown = max(sorted(found), key=lambda k: len(found[k]["alarms"]))  # the figure's seed: most alarms
             moves = sum(len(d["moves"]) for d in found.values())
             rows.append(
@@ -103,6 +114,14 @@ def detection_table(runs: Path | None, ext: str, scenarios: list[str]) -> list[d
                     "missed": sum(d["missed"] for d in found.values()),
                     "delay_mean": float(np.mean(per_seed_delay)) if per_seed_delay else float("nan"),
                     "delay_std": float(np.std(per_seed_delay)) if per_seed_delay else float("nan"),
+                    "agent_delay_mean": float(np.mean(per_seed_agent)) if per_seed_agent else float("nan"),
+                    "agent_delay_std": float(np.std(per_seed_agent)) if per_seed_agent else float("nan"),
+                    # circular-shift permutation test of alarm times against move times, pooled over the seeds
+                    "shift_p": pooled_shift_p(
+                        [d["shift_null"] for d in with_moves], [d["detected"] for d in with_moves]
+                    )
+                    if with_moves
+                    else float("nan"),
                     "false_per_100_mean": float(np.mean([d["false_per_100"] for d in found.values()]))
                     if group == "stationary"
                     else float("nan"),

@@ -42,7 +42,7 @@ from gim.evaluation.records import (
     report_scenarios,
     scenario_label,
 )
-from gim.evaluation.rules import rule_differences
+from gim.evaluation.rules import RULES_VERSION, older_rules, rule_differences
 from gim.morl.methods import label as _label
 from gim.morl.methods import methods as registered
 from gim.skills.rewards import SKILL_NAMES
@@ -185,12 +185,14 @@ def _extension_section(df, runs, figs) -> list[str]:
             "Drift detection (`drift.json`): per layout move, the episodes until the first alarm before the next "
             "move; missed moves, beside the share a detector alarming *at random at the same rate* would miss "
             "(chance); alarms per 100 episodes (in the stationary group every one is false).  Mean ± std over "
-            "seeds.  Where moves come less than 10 episodes apart (the detectors' grace period), a delay says "
-            "little: every alarm falls into some move's window.",
+            "seeds.  The agent's delay runs to the first block that acted on the alarm (alarms are handled when "
+            "a block ends).  Shift p: a circular-shift permutation test of the alarm times against the move times "
+            "(the alarm sequence shifted by every offset; pooled over seeds): a small p says the alarms follow the "
+            "moves more often than their timing alone would.",
             "",
-            "| group | scenario | seeds | layout moves (every) | missed (chance) | delay (episodes) "
-            "| false alarms / 100 | alarms / 100 |",
-            "| --- | --- | --- | --- | --- | --- | --- | --- |",
+            "| group | scenario | seeds | layout moves (every) | missed (chance) | detector delay (episodes) "
+            "| agent delay (episodes) | shift p | false alarms / 100 | alarms / 100 |",
+            "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
         ]
         for r in rows:
             delay = "n/a" if np.isnan(r["delay_mean"]) else f"{_fmt(r['delay_mean'], 1)} ± {_fmt(r['delay_std'], 1)}"
@@ -206,16 +208,19 @@ def _extension_section(df, runs, figs) -> list[str]:
                 f"{_fmt(100 * r['chance_missed'], 0)} %)"
             )
             moves = f"{r['moves']} (every {r['gap']})" if r["moves"] else "0"
-            if r["moves"] and r["gap"] < 10:
-                delay += " (moves < 10 episodes apart)"
+            agent = (
+                "n/a"
+                if np.isnan(r["agent_delay_mean"])
+                else f"{_fmt(r['agent_delay_mean'], 1)} ± {_fmt(r['agent_delay_std'], 1)}"
+            )
             md.append(
                 f"| {GROUP_LABEL[r['group']]} | {scenario_label(r['scenario'])} | {len(r['seeds'])} | {moves} | "
-                f"{missed} | {delay} | {false} | {_fmt(r['alarms_per_100'], 2)} |"
+                f"{missed} | {delay} | {agent} | {_fmt(r['shift_p'], 3)} | {false} | {_fmt(r['alarms_per_100'], 2)} |"
             )
             key = f"drift_{r['scenario']}_{r['group']}"
             figs[key] = extension.stream_figure(r, scenario_label(r["scenario"]))
         if not rows:
-            md.append("| (no run folder with drift.json: pass --runs) | | | | | | | |")
+            md.append("| (no run folder with drift.json: pass --runs) | | | | | | | | | |")
         md += (
             [""]
             + [f"![drift {r['scenario']} {r['group']}](figures/drift_{r['scenario']}_{r['group']}.png)" for r in rows]
@@ -278,7 +283,8 @@ def _floor_table(learnt: dict, df: pd.DataFrame, floors: list[str]) -> list[str]
         "",
         "A method learned in a scenario and group if it beats both floors ("
         + ", ".join(LABEL[f] for f in floors)
-        + ") with Holm p < 0.05, or on at least 80 % of the seeds where that test cannot reach significance.",
+        + ") with Holm p < 0.05; where that test cannot reach 0.05 it is untestable. A comparison of two methods "
+        "is untestable for that reason only when neither learned.",
         "",
         "| group | scenario | method | sum of median rewards | "
         + " | ".join(f"{LABEL[f]}" for f in floors)
@@ -296,13 +302,47 @@ def _floor_table(learnt: dict, df: pd.DataFrame, floors: list[str]) -> list[str]
             ahead = sum(ours[k] > theirs[k] for k in pairs)
             mean = np.mean([theirs[k] for k in pairs]) if pairs else float("nan")
             cells.append(f"{_fmt(mean)}; ahead on {ahead} of {len(pairs)}")
-        verdict = "n/a" if ok is None else ("yes" if ok else "**no**")
+        verdict = "untestable" if ok is None else ("yes" if ok else "**no**")
         md.append(
             f"| {GROUP_LABEL[group]} | {scenario_label(scen)} | {LABEL[m]} | {_fmt(np.mean(list(ours.values())))} | "
             + " | ".join(cells)
             + f" | {verdict} | {why} |"
         )
     return md + [""]
+
+
+def interaction_section(summaries: list[dict], labels: dict) -> list[str]:
+    """Every method's interaction with the world per run (``summary.json``'s ``env_episodes_used`` and
+    ``control_steps_used``): mean over its runs, with the range of control steps."""
+    rows: dict[str, list[dict]] = {}
+    for r in summaries:
+        if isinstance(r.get("env_episodes_used"), dict) and isinstance(r.get("control_steps_used"), dict):
+            rows.setdefault(str(r["method"]), []).append(r)
+    if not rows:
+        return []
+    md = [
+        "### Interaction with the world (per run)",
+        "",
+        "| method | runs | training episodes | bookkeeping episodes | test episodes | training control steps "
+        "(min-max) | test control steps (min-max) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for m in sorted(rows, key=lambda m: labels.get(m, m)):
+        rs = rows[m]
+        ep = {k: np.mean([r["env_episodes_used"].get(k, 0) for r in rs]) for k in ("train", "bookkeeping", "test")}
+        st = {k: [r["control_steps_used"].get(k, 0) for r in rs] for k in ("train", "test")}
+        md.append(
+            f"| {labels.get(m, m)} | {len(rs)} | {ep['train']:.0f} | {ep['bookkeeping']:.0f} | {ep['test']:.0f} | "
+            f"{np.mean(st['train']):.0f} ({min(st['train'])}-{max(st['train'])}) | "
+            f"{np.mean(st['test']):.0f} ({min(st['test'])}-{max(st['test'])}) |"
+        )
+    md += [
+        "",
+        "Every learner plays the same training episodes (OLS's and TLO's value estimates are part of their "
+        "blocks); the floors learn nothing and play no training phase.",
+        "",
+    ]
+    return md
 
 
 def build_report(
@@ -338,15 +378,17 @@ def build_report(
         f"- machine: {platform.platform()}, {platform.processor() or platform.machine()}, "
         f"Python {platform.python_version()}",
     ]
-    md += [f"- differs from the paper: {line}" for line in rule_differences(list(df.rules) if not df.empty else [])]
-    book = {r["method"]: r.get("bookkeeping_episodes", 0) for r in records.morl if r.get("bookkeeping_episodes")}
-    if book:
+    run_rules = list(df.rules) if not df.empty else []
+    md += [f"- differs from the paper: {line}" for line in rule_differences(run_rules)]
+    old = older_rules(run_rules)
+    if old:
+        stale = {LABEL.get(m, m) for m, r in zip(df.method, run_rules, strict=True) if older_rules([r])}
         md.append(
-            "- bookkeeping: "
-            + ", ".join(f"{LABEL[m]} plays {n} value-estimate rollouts per run" for m, n in sorted(book.items()))
-            + " besides the training budget (no learning; the other methods play none)"
+            f"- **{old} of {len(run_rules)} runs were made under older comparison rules** (before rules version "
+            f"{RULES_VERSION}: {', '.join(sorted(stale))}); their numbers are not the current rules' results"
         )
     md += [""]
+    md += interaction_section(records.morl, LABEL)
     md += _phase1(records.skills, records.skill_curves, figs, missing)
     claims += phase1_claims(records.skills)
 

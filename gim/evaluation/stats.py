@@ -1,7 +1,9 @@
 """Statistics: Wilcoxon signed-rank tests paired by run seed, Holm-corrected, their power, and effect sizes.
 
 Every comparison uses the seeds both methods have (the others are named by
-the caller).  Beside each p-value:
+the caller).  The test is always the exact signed-rank distribution
+(:func:`exact_signed_rank_p`), so the attainable p below is a true bound.
+Beside each p-value:
 
 - the *attainable* p: the smallest Holm-adjusted p the test could give with
   its pairs, i.e. the Holm adjustment of every test in the family reaching
@@ -10,8 +12,9 @@ the caller).  Beside each p-value:
   a test whose attainable p is at least 0.05 cannot be significant whatever
   its data, and a claim that rests on it is untestable;
 - the paired Hodges-Lehmann difference (the median of the Walsh averages of
-  the differences) with its exact 95 % confidence interval from the
-  signed-rank distribution (written here: SciPy has neither);
+  the non-zero differences, the pairs the test uses) with its 95 % confidence
+  interval from the signed-rank distribution (written here: SciPy has
+  neither), exact unless Walsh averages tie (``hl_approximate``);
 - the Vargha-Delaney A12, ``P(ours > theirs) + P(ours = theirs) / 2`` over all
   pairs of runs, from SciPy's Mann-Whitney U.
 """
@@ -61,8 +64,40 @@ def signed_rank_null_cdf(n: int) -> np.ndarray:
     return np.cumsum(counts) / 2.0**n
 
 
+def exact_signed_rank_p(differences: np.ndarray) -> tuple[float, float]:
+    """The two-sided exact Wilcoxon signed-rank test: ``(T+, p)``.
+
+    Zero differences are dropped (SciPy's ``zero_method='wilcox'``); the non-zero ones are ranked by absolute
+    value with mid-ranks for ties, and the null distribution of ``T+`` is that of every assignment of signs to
+    those ranks (``2 ** n`` equally likely), counted exactly over doubled ranks (integers).  ``p = min(1,
+    2 min(P(T+ <= t), P(T+ >= t)))``.  Never the normal approximation, which SciPy's ``method='auto'`` takes
+    with ties or zeros and which can fall below the smallest p the test can give.  ``p = 1`` with no
+    non-zero difference.
+    """
+    from scipy.stats import rankdata
+
+    d = np.asarray(differences, dtype=np.float64)
+    d = d[d != 0]
+    n = len(d)
+    if n == 0:
+        return float("nan"), 1.0
+    ranks2 = np.rint(2 * rankdata(np.abs(d))).astype(np.int64)  # mid-ranks are halves: doubled, integers
+    total = int(ranks2.sum())
+    counts = np.zeros(total + 1)
+    counts[0] = 1.0
+    for r in ranks2:
+        counts[r:] = counts[r:] + counts[: total + 1 - r].copy()
+    probs = counts / 2.0**n
+    t2 = int(ranks2[d > 0].sum())
+    p = min(1.0, 2.0 * min(float(probs[: t2 + 1].sum()), float(probs[t2:].sum())))
+    return t2 / 2.0, p
+
+
 def hodges_lehmann(differences: np.ndarray, confidence: float = 0.95) -> tuple[float, float, float]:
-    """Paired Hodges-Lehmann estimate and its exact confidence interval (nan bounds when n is too small)."""
+    """Paired Hodges-Lehmann estimate and its exact confidence interval (nan bounds when n is too small).
+
+    Pass the differences the test uses (the non-zero ones, :func:`paired_wilcoxon`).  The interval is exact
+    when the Walsh averages are distinct; with ties among them (:func:`walsh_ties`) it is approximate."""
     d = np.asarray(differences, dtype=np.float64)
     n = len(d)
     if n == 0:
@@ -80,6 +115,14 @@ def hodges_lehmann(differences: np.ndarray, confidence: float = 0.95) -> tuple[f
     return estimate, float(walsh[t]), float(walsh[len(walsh) - 1 - t])
 
 
+def walsh_ties(differences: np.ndarray) -> bool:
+    """Whether some Walsh averages of ``differences`` are equal (then the HL interval is approximate)."""
+    d = np.asarray(differences, dtype=np.float64)
+    i, j = np.triu_indices(len(d))
+    walsh = (d[i] + d[j]) / 2.0
+    return bool(len(np.unique(walsh)) < len(walsh))
+
+
 def vargha_delaney_a12(ours: np.ndarray, theirs: np.ndarray) -> float:
     """``P(X > Y) + P(X = Y) / 2`` for X from ``ours``, Y from ``theirs`` (0.5: no effect)."""
     from scipy.stats import mannwhitneyu
@@ -91,9 +134,8 @@ def vargha_delaney_a12(ours: np.ndarray, theirs: np.ndarray) -> float:
 
 
 def paired_wilcoxon(ours: dict[int, float], theirs: dict[int, float]) -> dict:
-    """Two-sided Wilcoxon signed-rank test on the seeds both have; p = 1 when every difference is 0."""
-    from scipy.stats import wilcoxon
-
+    """Two-sided exact Wilcoxon signed-rank test on the seeds both have (:func:`exact_signed_rank_p`); p = 1
+    when every difference is 0.  Hodges-Lehmann over the same non-zero differences as the test."""
     seeds = sorted(set(ours) & set(theirs))
     a = np.array([ours[s] for s in seeds])
     b = np.array([theirs[s] for s in seeds])
@@ -110,13 +152,11 @@ def paired_wilcoxon(ours: dict[int, float], theirs: dict[int, float]) -> dict:
         "ties": int((d == 0).sum()),
         "losses": int((d < 0).sum()),
     }
-    if n_nz == 0:
-        out.update(statistic=float("nan"), p=1.0)
-    else:
-        res = wilcoxon(a, b, alternative="two-sided")
-        out.update(statistic=float(res.statistic), p=float(res.pvalue))
-    hl, lo, hi = hodges_lehmann(d)
-    out.update(hl=hl, hl_low=lo, hl_high=hi, a12=vargha_delaney_a12(a, b))
+    statistic, p = exact_signed_rank_p(d)
+    out.update(statistic=statistic, p=p)
+    nz = d[d != 0]
+    hl, lo, hi = hodges_lehmann(nz)
+    out.update(hl=hl, hl_low=lo, hl_high=hi, hl_approximate=walsh_ties(nz), a12=vargha_delaney_a12(a, b))
     out["improvement_pct"] = percentage_improvement(a, b) if seeds else float("nan")
     out["min_p"] = min_wilcoxon_p(n_nz)
     return out

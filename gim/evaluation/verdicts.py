@@ -7,14 +7,17 @@ Every claim gets exactly one verdict:
 - ``contradicted``: the opposite direction, significant;
 - ``not reproduced``: testable, but not significant, or the direction differs
   without significance;
-- ``untestable``, with its reason: runs are missing; a method in the claim did
-  not beat the floors there (it learned nothing, so a ranking says nothing);
+- ``untestable``, with its reason: runs are missing; neither method of a
+  comparison beat the floors there (they learned nothing, so their order says nothing);
   the attainable p (:mod:`gim.evaluation.stats`) is at least 0.05; the
   quantity is degenerate (every value 0).
 
 A method *learned* in a scenario and group if it beats both floors with Holm
-p < 0.05 (a family of two tests), or, when that test is untestable (its
-attainable p is at least 0.05), on at least 80 % of the seeds against each.
+p < 0.05 (a family of two tests); where that test cannot reach 0.05 it is
+untestable (not known to have learned).  A pairwise comparison is untestable
+for that reason only when neither of its two methods learned; when one did
+not, the verdict is computed and its reason names it.  Contradicted, and
+every direction and ranking judgment, use the Holm-adjusted p.
 
 Percentages are printed only where the denominator means something
 (:func:`percentage`); the scale-free figure beside them is the difference
@@ -29,10 +32,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gim.evaluation.stats import ALPHA, comparison_table, paired_wilcoxon
+from gim.evaluation.stats import ALPHA, comparison_table
 
 REPRODUCED, CONTRADICTED, NOT_REPRODUCED, UNTESTABLE = "reproduced", "contradicted", "not reproduced", "untestable"
-LEARNED_SHARE = 0.8  # seeds ahead of each floor, when the floor test itself cannot reach significance
 RANGE_SHARE = 0.1  # a reward sum's percentage needs a comparator mean of at least this share of the range
 
 
@@ -45,23 +47,25 @@ class Verdict:
         return self.verdict if not self.reason else f"{self.verdict} ({self.reason})"
 
 
+FLOOR_MISSING = "floor runs missing"
+
+
 def learned(ours: dict[int, float], floors: dict[str, dict[int, float]]) -> tuple[bool | None, str]:
-    """Did a method beat every floor on the same seeds?  None when a floor's runs are missing."""
+    """Did a method beat every floor on the same seeds (Holm p < 0.05 over the floors, each difference positive)?
+
+    None, with the reason, when a floor's runs are missing (the reason starts with :data:`FLOOR_MISSING`) or
+    when the floor test cannot reach 0.05 with these pairs ("untestable (attainable p ...)").
+    """
     absent = [f for f, v in floors.items() if not v]
     if not floors or absent or not ours:
-        return None, "floor runs missing" + (f": {', '.join(absent)}" if absent else "")
+        return None, FLOOR_MISSING + (f": {', '.join(absent)}" if absent else "")
     rows = comparison_table(ours, floors)
-    if all(r["can_reach_005"] for r in rows):
-        ok = all(r["p_holm"] < ALPHA and r["hl"] > 0 for r in rows)
-        worst = max(r["p_holm"] for r in rows)
-        return ok, f"Holm p {worst:.3f} against the floors"
-    shares = [r["wins"] / r["n_pairs"] if r["n_pairs"] else 0.0 for r in rows]
-    ok = all(s >= LEARNED_SHARE for s in shares)
-    worst = min(shares)
-    return ok, (
-        f"ahead of the weaker floor on {worst:.0%} of the seeds ({'at least' if ok else 'under'} 80 %; "
-        "the floor test cannot reach p < 0.05)"
-    )
+    if not all(r["can_reach_005"] for r in rows):
+        worst = max(r["attainable_p"] for r in rows)
+        return None, f"untestable (attainable p {worst:.3f} against the floors)"
+    ok = all(r["p_holm"] < ALPHA and r["hl"] > 0 for r in rows)
+    worst = max(r["p_holm"] for r in rows)
+    return ok, f"Holm p {worst:.3f} against the floors"
 
 
 def reward_range(method_means: dict[str, float], floor_means: dict[str, float]) -> float:
@@ -97,109 +101,114 @@ def scale_free(ours_mean: float, theirs_mean: float, span: float) -> float:
     return float((ours_mean - theirs_mean) / span) if np.isfinite(span) and span > 0 else float("nan")
 
 
-def _precheck(missing: list[str], not_learned: list[str]) -> Verdict | None:
+def pair_gate(a: str, b: str, status: dict[str, bool | None]) -> tuple[bool, str]:
+    """The learned gate of one pairwise comparison: untestable (True, why) only when neither method is known to
+    have beaten the floors; otherwise (False, a note naming the one that did not, or "")."""
+    bad = [m for m in (a, b) if status.get(m) is not True]
+    if len(bad) == 2:
+        return True, f"neither {a} nor {b} beat the floors"
+    return False, (f"{bad[0]} did not beat the floors" if bad else "")
+
+
+def _label(row: dict) -> str:
+    return str(row.get("label", row["method"]))
+
+
+def pairs_verdict(
+    rows: list[dict], missing: list[str] = (), gated: dict[str, str] | None = None, notes: list[str] = ()
+) -> Verdict:
+    """The verdict of a claim that every pair in ``rows`` goes the stated way, significantly (Holm p < 0.05 within
+    the rows' family, Hodges-Lehmann > 0: each row is oriented "stated-better minus stated-worse").
+
+    In order: runs missing -> untestable; a testable pair significantly the other way -> contradicted; a testable
+    pair that can reach 0.05 and is not significant the stated way -> not reproduced; a gated pair (neither
+    method beat the floors: ``gated`` maps its label to the reason) or one whose attainable p is at least 0.05
+    -> untestable; else reproduced.  ``notes`` (a method that did not beat the floors) go into the reason.
+    """
+    gated = dict(gated or {})
     if missing:
         return Verdict(UNTESTABLE, "runs missing: " + "; ".join(missing))
-    if not_learned:
-        return Verdict(UNTESTABLE, f"{', '.join(not_learned)} did not beat the floors")
-    return None
-
-
-def significance_verdict(rows: list[dict], missing: list[str] = (), not_learned: list[str] = ()) -> Verdict:
-    """ "Ours significantly better than each of ``rows``' methods" (one Holm family), its verdict.
-
-    A comparator significantly better contradicts the claim whatever else holds (checked right after missing
-    runs); otherwise a method that did not beat the floors, or a test that cannot reach 0.05, makes it untestable.
-    """
-    pre = _precheck(list(missing), [])
-    if pre:
-        return pre
     if not rows:
         return Verdict(UNTESTABLE, "runs missing: no comparator")
-    against = [r for r in rows if r["p_holm"] < ALPHA and r["hl"] < 0]
+    note = ("; " + "; ".join(dict.fromkeys(n for n in notes if n))) if any(notes) else ""
+    testable = [r for r in rows if _label(r) not in gated]
+    against = [r for r in testable if r["p_holm"] < ALPHA and r["hl"] < 0]
     if against:
-        return Verdict(CONTRADICTED, f"{', '.join(r['method'] for r in against)} significantly better")
-    pre = _precheck([], list(not_learned))
-    if pre:
-        return pre
+        return Verdict(
+            CONTRADICTED,
+            ", ".join(f"{_label(r)} significantly the other way (Holm p {r['p_holm']:.3f})" for r in against) + note,
+        )
+    weak = [r for r in testable if r["can_reach_005"] and not (r["p_holm"] < ALPHA and r["hl"] > 0)]
+    if weak:
+        return Verdict(
+            NOT_REPRODUCED,
+            "not significantly the stated way: "
+            + ", ".join(f"{_label(r)} (Holm p {r['p_holm']:.3f})" for r in weak)
+            + note,
+        )
+    if gated:
+        return Verdict(UNTESTABLE, "; ".join(dict.fromkeys(gated.values())))
     if all(r["n_nonzero"] == 0 for r in rows):
         return Verdict(UNTESTABLE, "every difference is 0 (a degenerate quantity)")
     stuck = [r for r in rows if not r["can_reach_005"]]
     if stuck:
         worst = max(r["attainable_p"] for r in stuck)
         n = min(r["n_nonzero"] for r in stuck)
-        return Verdict(UNTESTABLE, f"attainable Holm p {worst:.3f} >= 0.05 ({n} non-zero pairs)")
-    if all(r["p_holm"] < ALPHA and r["hl"] > 0 for r in rows):
-        return Verdict(REPRODUCED, f"Holm p <= {max(r['p_holm'] for r in rows):.3f} against all")
-    weak = [f"{r['method']} (Holm p {r['p_holm']:.3f})" for r in rows if not (r["p_holm"] < ALPHA and r["hl"] > 0)]
-    return Verdict(NOT_REPRODUCED, "not significantly better than " + ", ".join(weak))
+        return Verdict(UNTESTABLE, f"attainable Holm p {worst:.3f} >= 0.05 ({n} non-zero pairs)" + note)
+    return Verdict(REPRODUCED, f"Holm p <= {max(r['p_holm'] for r in rows):.3f} for every pair" + note)
 
 
-def direction_verdict(
-    holds: bool, opposite: dict | None, missing: list[str] = (), not_learned: list[str] = ()
+def significance_verdict(
+    rows: list[dict], missing: list[str] = (), gated: dict[str, str] | None = None, notes: list[str] = ()
 ) -> Verdict:
-    """A claim of direction only; ``opposite`` is the Wilcoxon row of the comparison that would contradict it
-    (a significant opposite contradicts the claim even where a method did not beat the floors)."""
-    pre = _precheck(list(missing), [])
-    if pre:
-        return pre
-    if not holds and opposite is not None and opposite["p"] < ALPHA and opposite["hl"] < 0:
-        return Verdict(CONTRADICTED, f"the opposite, p {opposite['p']:.3f}")
-    pre = _precheck([], list(not_learned))
-    if pre:
-        return pre
-    if holds:
-        return Verdict(REPRODUCED, "direction as stated (no significance stated)")
-    return Verdict(NOT_REPRODUCED, "direction differs, not significantly")
+    """ "Ours significantly better than each of ``rows``' methods" (one Holm family): :func:`pairs_verdict`."""
+    return pairs_verdict(rows, missing, gated, notes)
 
 
-def ranking_top2_verdict(
-    means: dict[str, float],
-    per_seed: dict[str, dict[int, float]],
-    expected: set[str],
-    missing: list[str] = (),
-    not_learned: list[str] = (),
-) -> tuple[Verdict, list[str]]:
-    """ "The methods ``expected`` have the two highest means": its verdict and the measured top two.
+def direction_verdict(row: dict | None, missing: list[str] = (), gated: str = "", notes: list[str] = ()) -> Verdict:
+    """A claim of direction ("ours above theirs") judged on its Wilcoxon row's Holm-adjusted p: reproduced only
+    when significant the stated way; a direction in the means alone is not evidence (not reproduced, with the
+    means' direction and the p in the reason)."""
+    if row is None:
+        return pairs_verdict([], missing)
+    v = pairs_verdict([row], missing, {_label(row): gated} if gated else None, notes)
+    if v.verdict == NOT_REPRODUCED:
+        side = "as stated" if row["mean_ours"] > row["mean_theirs"] else "the other way"
+        v = Verdict(NOT_REPRODUCED, f"the means go {side}, not significantly (Holm p {row['p_holm']:.3f})")
+    return v
 
-    Contradicted when the best method outside ``expected`` is significantly above the weaker of ``expected``.
-    """
-    pre = _precheck(list(missing), [])
-    ranking = sorted(means, key=lambda m: -means[m])
-    if pre:
-        return pre, ranking[:2]
-    holds = set(ranking[:2]) == expected
-    if not holds:
-        outside = [m for m in ranking if m not in expected]
-        weaker = min(expected, key=lambda m: means[m])
-        row = paired_wilcoxon(per_seed[weaker], per_seed[outside[0]])  # weaker - best outside
-        if row["p"] < ALPHA and row["hl"] < 0:
-            why = f"{outside[0]} significantly above {weaker}, p {row['p']:.3f}"
-            return Verdict(CONTRADICTED, why), ranking[:2]
-    pre = _precheck([], list(not_learned))
-    if pre:
-        return pre, ranking[:2]
-    if holds:
-        return Verdict(REPRODUCED, "direction as stated (no significance stated)"), ranking[:2]
-    return Verdict(NOT_REPRODUCED, "another order, not significantly"), ranking[:2]
+
+def ranking_verdict(
+    rows: list[dict], missing: list[str] = (), gated: dict[str, str] | None = None, notes: list[str] = ()
+) -> Verdict:
+    """ "The methods A, B rank above C, D": the pairs fixed before the data (each of A, B against each of C, D;
+    one Holm family), each oriented "A minus C"; :func:`pairs_verdict`."""
+    return pairs_verdict(rows, missing, gated, notes)
 
 
 def skills_verdict(gime: dict[str, float], random: dict[str, float], rows: dict[str, dict]) -> Verdict:
-    """ "GIME outperforms random sampling on every skill": ties at the ceiling (both 1.00) are ties.
+    """ "GIME significantly better than random sampling on every skill": per skill, Holm over the skills.
 
-    ``gime``/``random``: mean success per skill; ``rows``: per-skill Wilcoxon rows (Holm over the skills).
+    ``gime``/``random``: mean success per skill; ``rows``: per-skill Wilcoxon rows (GIME minus random, Holm
+    over the skills).  A tie at the ceiling (both 1.00) is a tie, not a win: the claim is then not reproduced.
     """
     if not gime or not random:
         return Verdict(UNTESTABLE, "runs missing: a sampler has no runs")
-    ceiling = [s for s in gime if gime[s] >= 1.0 and random.get(s, np.nan) >= 1.0]
-    rest = [s for s in gime if s not in ceiling]
-    if not rest:
-        return Verdict(UNTESTABLE, "both samplers at 1.00 on every skill (ties at the ceiling)")
-    against = [s for s in rest if rows[s]["p_holm"] < ALPHA and rows[s]["hl"] < 0]
+    against = [s for s in gime if rows[s]["p_holm"] < ALPHA and rows[s]["hl"] < 0]
     if against:
         return Verdict(CONTRADICTED, f"random significantly better on {', '.join(against)}")
-    behind = [s for s in rest if not gime[s] > random[s]]
-    tie_note = f"; {len(ceiling)} tied at the ceiling" if ceiling else ""
-    if not behind:
-        return Verdict(REPRODUCED, f"GIME higher on all {len(rest)} skills below the ceiling{tie_note}")
-    return Verdict(NOT_REPRODUCED, f"GIME not higher on {', '.join(behind)}{tie_note}")
+    ceiling = [s for s in gime if gime[s] >= 1.0 and random.get(s, np.nan) >= 1.0]
+    weak = [
+        s
+        for s in gime
+        if s not in ceiling and rows[s]["can_reach_005"] and not (rows[s]["p_holm"] < ALPHA and rows[s]["hl"] > 0)
+    ]
+    if ceiling or weak:
+        parts = [f"tied at the ceiling on {', '.join(ceiling)}"] if ceiling else []
+        parts += [f"not significantly better on {', '.join(weak)}"] if weak else []
+        return Verdict(NOT_REPRODUCED, "; ".join(parts))
+    stuck = [s for s in gime if not rows[s]["can_reach_005"]]
+    if stuck:
+        worst = max(rows[s]["attainable_p"] for s in stuck)
+        return Verdict(UNTESTABLE, f"attainable Holm p {worst:.3f} >= 0.05 on {', '.join(stuck)}")
+    return Verdict(REPRODUCED, f"Holm p <= {max(rows[s]['p_holm'] for s in gime):.3f} on all {len(gime)} skills")

@@ -201,6 +201,51 @@ def detection_delays(moves: list[int], alarms: list[int], horizon: int) -> tuple
     return delays, missed
 
 
+def circular_shift_p(moves: list[int], alarms: list[int], horizon: int, episodes: int) -> tuple[int, float, list[int]]:
+    """Are the alarms tied to the moves?  The circular-shift permutation test.
+
+    The statistic is the number of moves detected (:func:`detection_delays`).  Its null distribution: the same
+    alarm sequence shifted circularly by every offset ``0 .. episodes - 1`` (alarm ``a`` to ``(a + o) mod
+    episodes``), which keeps the alarms' number and spacing and breaks only their timing relative to the moves.
+    Returns (detected, p, the statistic at every offset); ``p`` = the share of offsets detecting at least as many
+    moves (offset 0 included, so ``p >= 1 / episodes``); 1 without moves or alarms.
+    """
+    n = int(episodes)
+    if not moves or not alarms or n < 1:
+        return 0, 1.0, []
+    observed = len(detection_delays(moves, alarms, horizon)[0])
+    null = [len(detection_delays(moves, sorted((a + o) % n for a in alarms), horizon)[0]) for o in range(n)]
+    return observed, float(np.mean([x >= observed for x in null])), null
+
+
+def pooled_shift_p(nulls: list[list[int]], observed: list[int], draws: int = 4000, seed: int = 0) -> float:
+    """The circular-shift test over several runs: the total detected under independent random shifts per run
+    (Monte Carlo, ``draws`` draws of a fixed generator), ``p = (1 + #{total >= observed total}) / (1 + draws)``."""
+    nulls = [np.asarray(x) for x in nulls if len(x)]
+    if not nulls:
+        return 1.0
+    rng = np.random.default_rng(seed)
+    total = sum(int(o) for o in observed)
+    sims = sum(x[rng.integers(0, len(x), size=draws)] for x in nulls)
+    return float((1 + np.sum(sims >= total)) / (1 + draws))
+
+
+def agent_delays(moves: list[int], alarms: list[int], horizon: int, block_starts: list[int]) -> list[int]:
+    """Per detected move, the episodes until the agent acted on its first alarm: alarms are handled when a block
+    ends, so the agent acts at the first block that starts after the alarm's episode."""
+    out = []
+    ends = [*moves[1:], None] if moves else []
+    starts = sorted(int(b) for b in block_starts)
+    for m, nxt in zip(moves, ends, strict=True):
+        stop = m + horizon if nxt is None else min(nxt, m + horizon)
+        hit = [a for a in alarms if m <= a < stop]
+        if hit:
+            later = [b for b in starts if b > hit[0]]
+            if later:
+                out.append(int(later[0] - m))
+    return out
+
+
 def false_alarms_per_100(alarms: list[int], episodes: int) -> float:
     """Alarms per 100 episodes in a world that did not change (the stationary group)."""
     return 100.0 * len(alarms) / max(int(episodes), 1)

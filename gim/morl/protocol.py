@@ -11,8 +11,11 @@ Every method plays by the same clock: ``train_episodes`` training episodes
 in the same blocks (``episodes_per_preference`` each), then the test
 episodes.  The non-stationary layout of protocol episode ``e`` is a function
 of ``e`` alone (``moves_before(e, every)``), so run k of every method meets
-the same worlds episode by episode; a method's own rollouts (OLS's and TLO's
-value estimates) run on the current layout and never move it.
+the same worlds episode by episode.  Every method also plays the same
+number of episodes: OLS's and TLO's value-estimate episodes are part of
+their training blocks (``kind`` ``value_estimate`` in ``episodes.csv``), so
+``summary.json``'s ``env_episodes_used`` and ``control_steps_used`` (per
+phase) are equal across learners up to episode lengths.
 
 Results in the run folder: ``episodes.csv`` (every episode's phase, block,
 protocol episode, layout, preference, vector and scalarised return;
@@ -116,6 +119,12 @@ def check_budget(cfg: DictConfig) -> None:
             f"{blocks} training blocks ({p.train_episodes} episodes / {p.episodes_per_preference} per block) are too "
             f"few: the preference explorer has {arms} candidate preferences and needs at least {2 * arms} blocks "
             f"to choose; raise protocol.train_episodes or lower protocol.episodes_per_preference"
+        )
+    k, per = int(p.eval_episodes), int(p.episodes_per_preference)
+    if k and k >= per:
+        raise UserError(
+            f"protocol.eval_episodes={k} leaves no learning episode in a block of {per} "
+            f"(OLS's and TLO's value estimates are part of their training blocks); use at most {per - 1}"
         )
     thresholds = len(cfg.scenario.tlo_thresholds)
     if blocks < thresholds:
@@ -256,7 +265,18 @@ def _row(phase: str, block: int, pref: np.ndarray, rec) -> dict:
     row.update({f"return{i + 1}": float(v) for i, v in enumerate(rec.vector_return)})
     row["scalarised"] = float(np.dot(pref, rec.vector_return))
     row["length"] = int(rec.length)
+    row["kind"] = rec.kind
     return row
+
+
+def interaction_used(df) -> tuple[dict[str, int], dict[str, int]]:
+    """Episodes and control steps played with the world, per phase (train, bookkeeping, test)."""
+    episodes, steps = {}, {}
+    for phase in ("train", "bookkeeping", "test"):
+        part = df[df.phase == phase] if len(df) else df
+        episodes[phase] = int(len(part))
+        steps[phase] = int(part["length"].sum()) if len(part) else 0
+    return episodes, steps
 
 
 def _finish(cfg: DictConfig, out: Path, rows: list[dict], method, prefs, mlflow_run_id: str) -> dict:
@@ -291,6 +311,7 @@ def _finish(cfg: DictConfig, out: Path, rows: list[dict], method, prefs, mlflow_
             indent=2,
         )
     )
+    episodes_used, steps_used = interaction_used(df)
     summary = {
         "method": cfg.method.name,
         "scenario": cfg.scenario.name,
@@ -303,6 +324,8 @@ def _finish(cfg: DictConfig, out: Path, rows: list[dict], method, prefs, mlflow_
         "sum_of_median_rewards": sum_of_median_rewards(medians),
         "train_episodes_used": int((df.phase == "train").sum()),
         "bookkeeping_episodes": int((df.phase == "bookkeeping").sum()),
+        "env_episodes_used": episodes_used,
+        "control_steps_used": steps_used,
         "rules": rules_of(cfg),
         "mlflow_run_id": mlflow_run_id,
     }

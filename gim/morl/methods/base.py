@@ -28,6 +28,7 @@ class EpisodeRecord:
     episode: int = -1  # the protocol episode's index; -1 for a bookkeeping rollout
     layout_moves: int = 0  # non-stationary layout changes before it (0 in the stationary group)
     layout_hash: str = ""  # fingerprint of the object positions
+    kind: str = "learn"  # "value_estimate": a deterministic training episode that measures OLS's or TLO's policy
 
 
 class EpisodeRecorder(gym.Wrapper):
@@ -183,6 +184,21 @@ def best_by_value(members, preference, value: Callable[[Any], Any] = lambda m: m
     """``argmax_m w . V(m)`` (the first on a tie; None for no members): how OLS and TLO serve a preference."""
     w = np.asarray(preference, dtype=np.float64)
     return max(members, key=lambda m: float(np.dot(w, value(m))), default=None)
+
+
+def estimate_split(episodes: int, estimate_episodes: int) -> int:
+    """How many of a training block's ``episodes`` are deterministic value-estimate episodes (OLS, TLO):
+    ``protocol.eval_episodes``, but at least one episode of the block learns."""
+    return max(0, min(int(estimate_episodes), int(episodes) - 1))
+
+
+def keeps_adapted(preference, test_returns: list[np.ndarray], estimate) -> bool:
+    """OLS's and TLO's test-phase write-back rule: the member adapted online in a test block replaces the member
+    it came from when its mean test return under the served weight is at least the member's estimate there."""
+    w = np.asarray(preference, dtype=np.float64)
+    if not test_returns:
+        return False
+    return float(np.dot(w, np.mean(test_returns, axis=0))) >= float(np.dot(w, np.asarray(estimate, dtype=np.float64)))
 
 
 def play(env: gym.Env, act: Callable[[np.ndarray], np.ndarray], seeds: list[int]) -> None:

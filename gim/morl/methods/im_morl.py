@@ -21,7 +21,7 @@ import numpy as np
 from safetensors.torch import load_file, save_file
 
 from gim.checkpoint import load_state, save_state
-from gim.ddpg import PolicyDDPG, deterministic_actor, make_ddpg, prepare_replay, resolve_device
+from gim.ddpg import PolicyDDPG, deterministic_actor, learn_episodes, make_ddpg, prepare_replay, resolve_device
 from gim.envs.wrappers import LinearScalarisation
 from gim.morl.explorer import PreferenceExplorer
 from gim.morl.methods.base import EpisodeRecord, Method, play
@@ -96,19 +96,18 @@ class IMMORL(Method):
         self._fresh_policy(seed)
         if chosen is not None:  # Algorithm 2, lines 3-4: initialise from theta'
             self.model.policy.load_state_dict(chosen.params)
-        returns = list(chosen.returns) if chosen is not None else []
-        self.current = Steppingstone(params={}, returns=returns, window=self.window, kappa=self.kappa)
+        # the new policy's window holds only its own returns under the preference it serves (a bootstrapped
+        # policy does not inherit pi's window: those returns were another policy's, under other preferences)
+        self.current = Steppingstone(params={}, returns=[], window=self.window, kappa=self.kappa)
         self.last_preference = np.asarray(preference, dtype=np.float64)
         self.set_preference(preference)
 
     def _learn(self, episodes: int, seed: int) -> list[EpisodeRecord]:
-        from stable_baselines3.common.callbacks import StopTrainingOnMaxEpisodes
-
         self.recorder.unwrapped.rebuild()  # same physics history from every checkpoint on
         self.model.env.seed(seed)
         prepare_replay(self.model, self.relabel, self.learning_starts)
         self.recorder.pop()
-        self.model.learn(total_timesteps=10**9, callback=StopTrainingOnMaxEpisodes(episodes), reset_num_timesteps=True)
+        learn_episodes(self.model, episodes)
         records = self.recorder.pop()
         scal = [float(np.dot(self.last_preference, r.vector_return)) for r in records]
         self.current.returns = (self.current.returns + scal)[-self.window :]

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 from scipy.optimize import linprog
 
-from gim.morl.methods.base import Method, best_by_value
+from gim.morl.methods.base import Method, best_by_value, keeps_adapted
 
 TOL = 1e-9
 
@@ -171,7 +171,8 @@ class OLS(Method):
 
     Every training block solves one weight for the block's episodes, warm-
     started from the closest solved weight, and measures its value vector on
-    ``protocol.eval_episodes`` deterministic bookkeeping rollouts.  Once no
+    ``protocol.eval_episodes`` deterministic episodes at the block's end (part of the block: every method
+    plays the same training episodes).  Once no
     corner weight can improve by more than ``epsilon`` (the search has
     converged) the remaining blocks are not left unused: OLS with reuse
     retrains the members in turn at their own weights, warm-started from
@@ -206,9 +207,7 @@ class OLS(Method):
             w = np.asarray(self.members[i]["weight"], dtype=np.float64)
             start, what = self.members[i]["payload"], "reuse"
         self.agent.start(w, start, (self.seed, 1, block))
-        records = self.agent.learn(int(episodes))
-        evals = self.agent.evaluate(self.eval_episodes)
-        v = np.mean([r.vector_return for r in evals], axis=0)
+        records, v = self.agent.learn_and_estimate(int(episodes), self.eval_episodes)
         if what == "corner":
             joined = self.search.add(w, v, self.agent.params())
         else:
@@ -221,11 +220,22 @@ class OLS(Method):
         return best_by_value(self.members, preference)
 
     def test_block(self, preference, episodes, block):
-        m = self.best_member(np.asarray(preference))
-        self.agent.start(np.asarray(preference), m["payload"], (self.seed, 2, block))
-        if bool(self.cfg.protocol.test_learning):
-            return self.agent.learn(int(episodes))
-        return self.agent.evaluate(int(episodes), bookkeeping=False)
+        """Serve the member of largest ``w . V``; with online test learning it adapts, and the adapted policy
+        replaces that member (its value: the block's mean vector return) when its test returns under ``w``
+        reach the member's estimate (:func:`gim.morl.methods.base.keeps_adapted`)."""
+        w = np.asarray(preference, dtype=np.float64)
+        m = self.best_member(w)
+        self.agent.start(w, m["payload"], (self.seed, 2, block))
+        if not bool(self.cfg.protocol.test_learning):
+            return self.agent.evaluate(int(episodes), bookkeeping=False)
+        records = self.agent.learn(int(episodes))
+        returns = [r.vector_return for r in records]
+        kept = keeps_adapted(w, returns, m["value"])
+        if kept:
+            i = next(j for j, x in enumerate(self.members) if x is m)
+            self.search.replace(i, np.mean(returns, axis=0), self.agent.params())
+        self.log.append({"block": block, "kind": "test", "w1": float(w[0]), "kept": kept})
+        return records
 
     def save(self, folder: Path) -> None:
         from safetensors.torch import save_file

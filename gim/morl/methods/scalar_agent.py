@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from gim.ddpg import PolicyDDPG, deterministic_actor, make_ddpg, prepare_replay, resolve_device
+from gim.ddpg import PolicyDDPG, deterministic_actor, learn_episodes, make_ddpg, prepare_replay, resolve_device
 from gim.envs.wrappers import LinearScalarisation
-from gim.morl.methods.base import EpisodeRecord, EpisodeRecorder, play
+from gim.morl.methods.base import EpisodeRecord, EpisodeRecorder, estimate_split, play
 from gim.morl.replay import RelabellingReplayBuffer
 from gim.runs import stream_seed
 
@@ -56,12 +56,26 @@ class ScalarAgent:
         self._eval_seed = stream_seed(*seed_parts, 8)
 
     def learn(self, episodes: int) -> list[EpisodeRecord]:
-        from stable_baselines3.common.callbacks import StopTrainingOnMaxEpisodes
-
         prepare_replay(self.model, self.relabel, self.learning_starts)
         self.recorder.pop()
-        self.model.learn(total_timesteps=10**9, callback=StopTrainingOnMaxEpisodes(episodes), reset_num_timesteps=True)
+        learn_episodes(self.model, episodes)
         return self.recorder.pop()
+
+    def learn_and_estimate(self, episodes: int, estimate_episodes: int) -> tuple[list[EpisodeRecord], np.ndarray]:
+        """A training block of ``episodes`` protocol episodes and the policy's value vector.
+
+        The value-estimate episodes come out of the block, so OLS and TLO play exactly the training
+        episodes every method plays: ``episodes - k`` learning episodes, then ``k``
+        (:func:`gim.morl.methods.base.estimate_split`) deterministic ones whose mean vector return is the
+        value; with ``k = 0`` it is the mean vector return of the learning episodes.
+        """
+        k = estimate_split(episodes, estimate_episodes)
+        records = self.learn(int(episodes) - k)
+        estimates = self.evaluate(k, bookkeeping=False) if k else []
+        for r in estimates:
+            r.kind = "value_estimate"
+        value = np.mean([r.vector_return for r in (estimates or records)], axis=0)
+        return records + estimates, value
 
     def evaluate(self, episodes: int, bookkeeping: bool = True) -> list[EpisodeRecord]:
         """Deterministic episodes of the current actor (no learning).

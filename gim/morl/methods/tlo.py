@@ -29,7 +29,7 @@ from stable_baselines3.td3.policies import TD3Policy
 from torch import nn
 
 from gim.ddpg import ActsFromTheStart, LeanActing, frozen, soft_update, target_pairs
-from gim.morl.methods.base import Method, best_by_value
+from gim.morl.methods.base import Method, best_by_value, keeps_adapted
 from gim.morl.replay import VectorRewardReplayBuffer
 
 
@@ -163,8 +163,8 @@ class TLO(Method):
     The training blocks cycle through the thresholds (block ``b`` trains
     threshold ``b mod k``, warm-started from that threshold's last policy), so
     every threshold is trained and the whole budget is spent; each block ends
-    with ``protocol.eval_episodes`` bookkeeping rollouts that measure the
-    policy's value vector.
+    with ``protocol.eval_episodes`` deterministic episodes of its own that
+    measure the policy's value vector.
     """
 
     name = "tlo"
@@ -197,19 +197,26 @@ class TLO(Method):
         prev = self.members.get(k)
         self.agent.model.threshold = self.thresholds[k]
         self.agent.start(self._primary_weight(), prev["params"] if prev else None, (self.seed, 1, block))
-        records = self.agent.learn(int(episodes))
-        evals = self.agent.evaluate(int(self.cfg.protocol.eval_episodes))
-        v = np.mean([r.vector_return for r in evals], axis=0)
+        records, v = self.agent.learn_and_estimate(int(episodes), int(self.cfg.protocol.eval_episodes))
         self.members[k] = {"value": v.tolist(), "params": self.agent.params()}
         return self._primary_weight(), records
 
     def test_block(self, preference, episodes, block):
-        k, m = best_by_value(self.members.items(), preference, lambda kv: kv[1]["value"])
+        """Serve the threshold policy of largest ``w . V``.  With online test learning it keeps learning by its
+        own objective, the thresholded one of its threshold (TLO has no other: the served preference only chose
+        the member), and the adapted policy replaces the member (its value: the block's mean vector return)
+        when its test returns under ``w`` reach the member's estimate (:func:`gim.morl.methods.base.keeps_adapted`)."""
+        w = np.asarray(preference, dtype=np.float64)
+        k, m = best_by_value(self.members.items(), w, lambda kv: kv[1]["value"])
         self.agent.model.threshold = self.thresholds[k]
-        self.agent.start(np.asarray(preference), m["params"], (self.seed, 2, block))
-        if bool(self.cfg.protocol.test_learning):
-            return self.agent.learn(int(episodes))
-        return self.agent.evaluate(int(episodes), bookkeeping=False)
+        self.agent.start(w, m["params"], (self.seed, 2, block))
+        if not bool(self.cfg.protocol.test_learning):
+            return self.agent.evaluate(int(episodes), bookkeeping=False)
+        records = self.agent.learn(int(episodes))
+        returns = [r.vector_return for r in records]
+        if keeps_adapted(w, returns, m["value"]):
+            self.members[k] = {"value": np.mean(returns, axis=0).tolist(), "params": self.agent.params()}
+        return records
 
     def save(self, folder: Path) -> None:
         from safetensors.torch import save_file
