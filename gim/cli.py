@@ -165,6 +165,29 @@ def _format_skill_table(summary: dict) -> str:
     return "\n".join(lines)
 
 
+@skills_app.command("check")
+def skills_check(
+    path: Path,
+    overrides: Overrides = None,
+    poses: Annotated[int, typer.Option("--poses", help="start poses per skill (at least 12)")] = 12,
+    steps: Annotated[int, typer.Option("--steps", help="control steps per start pose")] = 20,
+) -> None:
+    """Measure what each skill of a library does (forward and yaw speed, rpm, heading change, distance to the
+    nearest obstacle) from seeded start poses, and print pass or fail per skill (README: "The skills")."""
+    from gim.config import compose, to_object
+    from gim.skills.check import check_library, format_check
+    from gim.skills.library import SkillLibrary
+
+    if poses < 12:
+        raise UserError(f"--poses must be at least 12 (got {poses})")
+    if steps < 1:
+        raise UserError(f"--steps must be at least 1 (got {steps})")
+    lib = SkillLibrary.load(path)
+    cfg = compose(list(overrides or []))
+    check = check_library(lib, to_object(cfg.env), float(cfg.skill_learning.tau), poses, steps)
+    typer.echo(format_check(check))
+
+
 @skills_app.command("show")
 def skills_show(
     path: Path,

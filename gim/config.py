@@ -137,7 +137,7 @@ class DDPGConfig:
     gradient_steps: int = 1
     ou_sigma: float = 0.2  # Ornstein-Uhlenbeck exploration noise
     ou_theta: float = 0.15
-    ou_dt: float = 1e-2  # the OU process's time step: SB3's default here; phase 2 uses the paper's 1 per step
+    ou_dt: float = 1.0  # the OU process's time step: one per control step, as in phase 2 (SB3's default is 1e-2)
     fused_adam: bool = True  # torch's fused Adam (the same algorithm in one kernel; rounding may differ)
 
 
@@ -233,6 +233,7 @@ class MethodRole(str, Enum):
     paper = "paper"  # a method of the paper's comparison
     floor = "floor"  # learns nothing: what a method must beat to count as having learned
     extension = "extension"  # the project's own, beyond the paper: compared with GIM-MORL in a family of its own
+    ceiling = "ceiling"  # a scripted planner that knows the objects: what the normalised score divides by
 
 
 @dataclass

@@ -88,3 +88,11 @@ def check_writable(folder: str | Path, what: str = "runs_dir") -> None:
                 d.rmdir()
             except OSError:
                 pass
+
+
+def write_json_atomic(path: Path, data) -> None:
+    """``data`` as JSON at ``path``, written atomically (a temporary file beside it, then a rename)."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(data, indent=2))
+    tmp.replace(path)

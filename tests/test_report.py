@@ -114,15 +114,16 @@ def test_report_writes_both_files_with_every_figure_and_table(tmp_path):
     # the Holm family, and the attainable p beside it is the same
     sar = next(line for line in md.splitlines() if line.startswith("| SAR | IM-MORL |"))
     assert sar.split(" | ")[4] == "0.031 (0.031)"
-    # no floors: no method can be said to have learned, so every phase-2 claim is untestable
+    # no floors: no method can be said to have learned, so every phase-2 comparison is untestable
     assert "No floor runs" in md
     verdicts = [
         line.split(" | ")[2] for line in md.split("## Paper vs this run")[1].splitlines() if line.startswith("| ")
     ]
-    assert "untestable" in verdicts and "reproduced" in verdicts  # phase 1 is testable, phase 2 is not
+    assert "untestable" in verdicts
+    # phase 1 needs significance on every skill: 6 seeds reach 2/64 per skill, 10 x that with Holm over the skills
     assert (
         "| GIME outperforms random sampling on every skill | GIME higher on 10 of 10 skills (0 tied at 1.00) | "
-        "reproduced |" in md
+        "untestable | attainable Holm p 0.312 >= 0.05 on " in md
     )
     assert "wrote" in out.stdout and "missing: OLS on SAR (stationary)" in out.stdout
 
@@ -154,7 +155,7 @@ def test_report_rejects_an_unknown_compared_method(tmp_path, name):
     assert out.returncode == 2
     assert (
         out.stderr.strip()
-        == f"gim: error: unknown method '{name}' in --compare; valid: im-morl, ols, tlo, gim-morl-drift, "
+        == f"gim: error: unknown method '{name}' in --compare; valid: im-morl, ols, tlo, gim-morl-drift, oracle, "
         "random-actions, random-skills"
     )
 
@@ -175,7 +176,8 @@ def test_floors_decide_whether_a_method_learned_and_stay_out_of_the_papers_famil
     ts = next(line for line in md.splitlines() if line.startswith("| TS | TLO |"))
     assert ts.split(" | ")[4] == "0.006 (0.006)"
     row = next(line for line in md.splitlines() if "non-stationary TS: GIM-MORL significantly best on median" in line)
-    assert "| untestable | OLS did not beat the floors |" in row
+    # OLS learned nothing but GIM-MORL did: the pair is tested, and the reason names the one that did not learn
+    assert "| reproduced | Holm p <= 0.006 for every pair; OLS did not beat the floors |" in row
     check = next(line for line in md.splitlines() if "(project check, not the paper's) stationary TS: GIM-MORL" in line)
     assert check.endswith("| reproduced | Holm p 0.004 against the floors |")
 

@@ -29,53 +29,90 @@ def x(fl, fr, dl, dr, rpm=0.0, distances=FAR, **kw):
     return R.SkillInput(fl, fr, dl, dr, rpm, np.asarray(distances), **kw)
 
 
-def test_equal_forces_both_forward():
-    s = x(0.7, 0.7, 1, 1, rpm=0.6)
+FWD, BACK = {"forward": 0.05}, {"forward": -0.05}
+CCW, CW = {"yaw_rate": 0.1}, {"yaw_rate": -0.1}
+
+
+def test_equal_forces_both_forward_and_moving():
+    s = x(0.5, 0.5, 1, 1, rpm=0.5, **FWD)
     assert R.move_forward(s) == 1.0 and R.turn_right(s) == 0.0 and R.turn_left(s) == 0.0
-    assert R.move_backward(s) == 0.0 and R.quick_forward(s) == 0.6
+    assert R.move_backward(s) == 0.0 and R.quick_forward(s) == 0.5
+
+
+def test_zero_force_is_not_movement():
+    """The probe's finding: [-1, -1, -1, -1] is zero force on equal wheels and stood still at "success 1.00"."""
+    still = x(0.0, 0.0, -1, -1, rpm=0.0)
+    assert R.move_backward(still) == 0.0 and R.quick_backward(still) == 0.0
+    assert R.move_forward(x(0.0, 0.0, 1, 1)) == 0.0
+    assert R.move_backward(x(0.3, 0.3, -1, -1, rpm=0.3, forward=-0.019)) == 0.0  # under V_MIN
+    assert R.move_backward(x(0.3, 0.3, -1, -1, rpm=0.3, forward=-R.V_MIN)) == 1.0
 
 
 def test_force_tolerance_is_a_tenth_of_f_max():
-    assert R.move_forward(x(0.5, 0.6, 1, 1)) == 1.0
-    assert R.move_forward(x(0.5, 0.61, 1, 1)) == 0.0
-    assert R.move_forward(x(0.5, 0.5, 1, -1)) == 0.0
+    assert R.move_forward(x(0.5, 0.6, 1, 1, rpm=0.5, **FWD)) == 1.0
+    assert R.move_forward(x(0.5, 0.61, 1, 1, rpm=0.5, **FWD)) == 0.0
+    assert R.move_forward(x(0.5, 0.5, 1, -1, rpm=0.5, **FWD)) == 0.0
 
 
-def test_turns_follow_the_table_as_written():
-    more_right = x(0.2, 0.9, 1, 1, rpm=0.4)
+def test_a_quick_skill_is_faster_than_its_plain_one():
+    fast = x(1.0, 1.0, 1, 1, rpm=0.95, **FWD)
+    assert R.move_forward(fast) == 0.0 and R.quick_forward(fast) == 0.95  # plain: rpm at most 0.6
+    assert R.move_forward(x(0.6, 0.6, 1, 1, rpm=0.6, **FWD)) == 1.0
+    spin = x(0.2, 1.0, 1, 1, rpm=0.7, **CCW)
+    assert R.turn_right(spin) == 0.0 and R.quick_turn_right(spin) == 0.7
+
+
+def test_turns_follow_the_table_as_written_and_must_turn():
+    more_right = x(0.2, 0.9, 1, 1, rpm=0.4, **CCW)  # more force on the right wheel turns counter-clockwise
     assert R.turn_right(more_right) == 1.0 and R.turn_left(more_right) == 0.0
     assert R.quick_turn_right(more_right) == 0.4 and R.quick_turn_left(more_right) == 0.0
-    more_left = x(0.9, 0.2, 1, 1, rpm=0.3)
+    more_left = x(0.9, 0.2, 1, 1, rpm=0.3, **CW)
     assert R.turn_left(more_left) == 1.0 and R.quick_turn_left(more_left) == 0.3
-    assert R.turn_right(x(0.2, 0.9, 1, -1)) == 0.0  # directions must both be forward
+    assert R.turn_right(x(0.2, 0.9, 1, -1, **CCW)) == 0.0  # directions must both be forward
+    # nearly equal forces drive nearly straight: the rpm reward no longer pays for it
+    straight = x(0.95, 1.0, 1, 1, rpm=0.97, yaw_rate=0.03)
+    assert R.quick_turn_right(straight) == 0.0 and R.turn_right(straight) == 0.0
 
 
 def test_backward_skills():
-    s = x(0.4, 0.45, -1, -1, rpm=0.25)
+    s = x(0.4, 0.45, -1, -1, rpm=0.25, **BACK)
     assert R.move_backward(s) == 1.0 and R.quick_backward(s) == 0.25 and R.move_forward(s) == 0.0
 
 
 def test_rpm_skills_scale_with_rpm():
-    for rpm in (0.0, 0.3, 1.0):
-        assert R.quick_forward(x(1, 1, 1, 1, rpm=rpm)) == rpm
-        assert R.quick_backward(x(1, 1, -1, -1, rpm=rpm)) == rpm
+    for rpm in (0.3, 1.0):
+        assert R.quick_forward(x(1, 1, 1, 1, rpm=rpm, **FWD)) == rpm
+        assert R.quick_backward(x(1, 1, -1, -1, rpm=rpm, **BACK)) == rpm
 
 
-def test_bounce_back_is_minus_one_exactly_when_a_sensor_reads_under_tau():
+def test_bounce_back_must_move_away_from_the_obstacle():
     d = np.full(16, 1.0)
-    assert R.bounce_back(x(0, 0, 1, 1, distances=d)) == 0.0
-    d[5] = 0.31
-    assert R.bounce_back(x(0, 0, 1, 1, distances=d)) == 0.0
+    d[5] = 0.45
+    assert R.bounce_back(x(0, 0, 1, 1, distances=d, start_nearest=0.25)) == 0.0  # 0.2 farther, over tau
+    assert R.bounce_back(x(0, 0, 1, 1, distances=d, start_nearest=0.4)) == -1.0  # not yet 0.1 farther
     d[5] = 0.29
-    assert R.bounce_back(x(0, 0, 1, 1, distances=d)) == -1.0
+    assert R.bounce_back(x(0, 0, 1, 1, distances=d, start_nearest=0.1)) == -1.0  # under tau
+    d[5] = 0.25
+    assert R.bounce_back(x(0, 0, 1, 1, distances=d, start_nearest=0.25)) == -1.0  # standing still
 
 
-def test_turn_around_rewards_the_other_half_or_behind():
-    assert R.turn_around(x(0, 0, 1, 1, start_side=-1, obstacle_side=+1)) == 1.0
-    assert R.turn_around(x(0, 0, 1, 1, start_side=-1, obstacle_side=-1)) == 0.0
-    assert R.turn_around(x(0, 0, 1, 1, start_side=-1, obstacle_side=0, heading_change_deg=149)) == 0.0
-    assert R.turn_around(x(0, 0, 1, 1, start_side=+1, obstacle_side=0, heading_change_deg=150)) == 1.0
+def test_turn_around_is_a_heading_change():
+    assert R.turn_around(x(0, 0, 1, 1, heading_change_deg=149)) == 0.0
+    assert R.turn_around(x(0, 0, 1, 1, heading_change_deg=150)) == 1.0
+    # the start obstacle in the other half of the view is no longer enough: standing still can show that
+    assert R.turn_around(x(0, 0, 1, 1, start_side=-1, obstacle_side=+1, heading_change_deg=10)) == 0.0
     assert view_side(np.array([3, 10, 31]), 64) == -1 and view_side(np.array([31, 32]), 64) == 0
+
+
+def test_the_skill_env_measures_what_the_robot_did():
+    env = SkillEnv("move_forward")
+    env.reset(seed=0)
+    _, r_full, *_ = env.step(np.array([1.0, 1.0, 1.0, 1.0], dtype=np.float32))  # full force: too fast for plain
+    _, r_still, *_ = env.step(np.array([-1.0, -1.0, 1.0, 1.0], dtype=np.float32))  # zero force: coasting
+    for _ in range(3):
+        _, r_mid, *_ = env.step(np.array([0.0, 0.0, 1.0, 1.0], dtype=np.float32))  # half force, equal wheels
+    assert (r_full, r_still, r_mid) == (0.0, 0.0, 1.0)
+    env.close()
 
 
 def test_success_rule_per_skill():

@@ -141,7 +141,7 @@ def _gates(rows: list[dict], status: dict, labels) -> tuple[dict[str, str], list
     """Per row (its ``label``): the learned gate of its pair (:func:`pair_gate`), and the notes of the rest."""
     gated, notes = {}, []
     for r in rows:
-        shut, why = pair_gate(labels.get(r["a"], r["a"]), labels.get(r["b"], r["b"]), status)
+        shut, why = pair_gate(labels[r["a"]], labels[r["b"]], status)
         if shut:
             gated[r["label"]] = why
         elif why:

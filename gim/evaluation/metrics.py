@@ -29,6 +29,13 @@ def sum_of_median_rewards(medians: list[float] | np.ndarray) -> float:
     return float(np.sum(np.asarray(medians, dtype=np.float64)))
 
 
+def normalised_score(method: float, best_floor: float, ceiling: float) -> float:
+    """``(method - best floor) / (ceiling - best floor)``: 0 at the better floor, 1 at the oracle (nan when the
+    oracle is not above the floor)."""
+    span = float(ceiling) - float(best_floor)
+    return float((float(method) - float(best_floor)) / span) if np.isfinite(span) and span > 0 else float("nan")
+
+
 def median_per_preference(scalarised: list[list[float]]) -> np.ndarray:
     """The median of each preference's scalarised test-episode returns."""
     return np.array([float(np.median(r)) for r in scalarised])

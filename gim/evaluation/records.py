@@ -184,7 +184,8 @@ def morl_frame(records: Records) -> pd.DataFrame:
 
 def add_hypervolume(df: pd.DataFrame, references: dict[str, list[float]]) -> pd.DataFrame:
     """Normalised hypervolume per run, against the union of the paper's methods' and the floors' points per
-    scenario and group (an extension's runs are measured on that same scale and never change it)."""
+    scenario and group (an extension's and the ceiling's runs are measured on that same scale and never change
+    it)."""
     from gim.morl.methods import registry
 
     df = df.copy()
@@ -193,7 +194,9 @@ def add_hypervolume(df: pd.DataFrame, references: dict[str, list[float]]) -> pd.
     for (scen, _group), part in df.groupby(["scenario", "group"]):
         ref = np.asarray(references[scen], dtype=float)
         base = {
-            i: row.points for i, row in part.iterrows() if getattr(specs.get(row.method), "role", "") != "extension"
+            i: row.points
+            for i, row in part.iterrows()
+            if getattr(specs.get(row.method), "role", "") not in ("extension", "ceiling")
         }
         hv = normalised_hypervolumes(base or {i: row.points for i, row in part.iterrows()}, ref)
         for i, v in hv.items():

@@ -32,6 +32,7 @@ from gim.evaluation.claims import (
     scenario_stats,
     skill_table,
 )
+from gim.evaluation.metrics import normalised_score
 from gim.evaluation.records import (
     Records,
     add_hypervolume,
@@ -59,7 +60,10 @@ DEFINITIONS = [
     "Attainable p: the Holm-adjusted p of a test if every test of its family reached the smallest exact Wilcoxon "
     "p its non-zero pairs allow (2 / 2^n); a claim resting on a test whose attainable p is at least 0.05 is "
     "untestable.",
-    "HL: the paired Hodges-Lehmann difference (median of the Walsh averages) with its exact 95 % interval; A12: "
+    "p: the exact Wilcoxon signed-rank distribution (signs permuted over the non-zero differences, mid-ranks for "
+    "ties), never the normal approximation. HL: the paired Hodges-Lehmann difference (median of the Walsh averages "
+    "of the non-zero differences, the test's pairs) with its 95 % interval, approximate where Walsh averages tie "
+    "(said beside it in the claims); A12: "
     "the Vargha-Delaney probability that a GIM-MORL run beats a comparator run (0.5: no effect).",
     "Holm families: the paper's claims hold the paper's methods only; each method's check against the floors is "
     "a family of its own.",
@@ -270,6 +274,39 @@ def _scenario_table(df, group, methods, stats, dropped) -> list[str]:
     return md + [""]
 
 
+def _ceiling_table(df, group, methods, floors, ceilings) -> list[str]:
+    """Per scenario: each method's normalised score, (mean - best floor mean) / (oracle mean - best floor mean)."""
+    if not ceilings:
+        return ["No oracle runs (`method=oracle`): no normalised scores.", ""]
+    oracle = ceilings[0]
+    md = [
+        f"Against the ceiling ({LABEL[oracle]}: a scripted planner that knows the objects): normalised score = "
+        "(method - best floor) / (oracle - best floor) of the mean sums of median rewards; 0 is the better floor, "
+        "1 the oracle.",
+        "",
+        "| scenario | method | sum of median rewards | best floor | oracle | normalised score |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    for scen in report_scenarios(df):
+        part = df[(df.scenario == scen) & (df.group == group)]
+        mean = {
+            m: float(part[part.method == m].sum_median.mean()) for m in [*methods, oracle] if (part.method == m).any()
+        }
+        if oracle not in mean:
+            md.append(f"| {scenario_label(scen)} | (no oracle runs) | | | | |")
+            continue
+        fl = [mean[f] for f in floors if f in mean]
+        best = max(fl) if fl else float("nan")
+        for m in methods:
+            if m in mean:
+                score = normalised_score(mean[m], best, mean[oracle])
+                md.append(
+                    f"| {scenario_label(scen)} | {LABEL[m]} | {_fmt(mean[m])} | {_fmt(best)} | {_fmt(mean[oracle])} "
+                    f"| {_fmt(score, 3)} |"
+                )
+    return md + [""]
+
+
 def _floor_table(learnt: dict, df: pd.DataFrame, floors: list[str]) -> list[str]:
     if not floors:
         return [
@@ -400,6 +437,7 @@ def build_report(
     else:
         df = add_hypervolume(df, references)
         floors = [f for f in registered("floor") if f in set(df.method)]
+        ceilings = [c for c in registered("ceiling") if c in set(df.method)]
         want = expected_seeds if expected_seeds is not None else seeds
         for group in GROUPS:
             for scen in report_scenarios(df):
@@ -434,7 +472,10 @@ def build_report(
                     f"![training curves](figures/train_{group}.png)",
                     "",
                 ]
-            md += _scenario_table(df, group, [*shown, *[f for f in floors if f not in shown]], stats, dropped)
+            md += _scenario_table(
+                df, group, [*shown, *[f for f in [*floors, *ceilings] if f not in shown]], stats, dropped
+            )
+            md += _ceiling_table(df, group, [*shown, *[f for f in floors if f not in shown]], floors, ceilings)
         from gim.evaluation.clips import scenario_clips
 
         ours = set(df[df.method == OURS].scenario)

@@ -60,6 +60,18 @@ def facing_obstacle_pose(rng: np.random.Generator, env: RobotEnv, tau: float) ->
     raise RuntimeError("no pose facing an obstacle found")
 
 
+def wrap_angle(a: float) -> float:
+    """An angle in [-pi, pi)."""
+    return float((a + np.pi) % (2 * np.pi) - np.pi)
+
+
+def step_motion(before: tuple[float, float, float], after: tuple[float, float, float]) -> tuple[float, float]:
+    """(forward displacement along the starting heading in m, yaw change in rad) from one pose to the next."""
+    x0, y0, yaw0 = before
+    x1, y1, yaw1 = after
+    return float((x1 - x0) * np.cos(yaw0) + (y1 - y0) * np.sin(yaw0)), wrap_angle(yaw1 - yaw0)
+
+
 class SkillEnv(gym.Env):
     """``gim/Arena-v0`` whose scalar reward is one skill's."""
 
@@ -81,6 +93,7 @@ class SkillEnv(gym.Env):
         self._start_body = -1
         self._start_side = 0
         self._start_yaw = 0.0
+        self._start_nearest = 0.0
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -98,13 +111,15 @@ class SkillEnv(gym.Env):
             cols = np.flatnonzero(frame.body == near)
             self._start_side = -1 if cols.mean() < size / 2 else +1
         self._start_yaw = self.arena.pose[2]
+        self._start_nearest = float(self.arena.last_sensors.min() * self.arena.sensors.range)
         return obs, info
 
-    def skill_input(self, info: dict) -> SkillInput:
-        """The reward's view of the step just taken."""
+    def skill_input(self, info: dict, before: tuple[float, float, float] | None = None) -> SkillInput:
+        """The reward's view of the step just taken (``before``: the pose the step started from)."""
         frame = self.arena.last_frame
         cols = np.flatnonzero(frame.body == self._start_body) if self._start_body >= 0 else np.array([])
-        turned = abs((self.arena.pose[2] - self._start_yaw + np.pi) % (2 * np.pi) - np.pi)
+        turned = abs(wrap_angle(self.arena.pose[2] - self._start_yaw))
+        forward, yaw_rate = step_motion(before if before is not None else self.arena.pose, self.arena.pose)
         return SkillInput(
             force_left=info["forces"][0],
             force_right=info["forces"][1],
@@ -115,15 +130,19 @@ class SkillEnv(gym.Env):
             start_side=self._start_side,
             obstacle_side=view_side(cols, self.arena.camera.size),
             heading_change_deg=float(np.rad2deg(turned)),
+            forward=forward,
+            yaw_rate=yaw_rate,
+            start_nearest=self._start_nearest,
         )
 
     def step(self, action):
+        before = self.arena.pose
         obs, _, terminated, truncated, info = self.arena.step(action)
-        reward = float(self.skill.reward(self.skill_input(info)))
+        reward = float(self.skill.reward(self.skill_input(info, before)))
         return obs, reward, terminated, truncated, info
 
     def close(self) -> None:
         self.arena.close()
 
 
-__all__ = ["SkillEnv", "facing_obstacle_pose", "view_side"]
+__all__ = ["SkillEnv", "facing_obstacle_pose", "step_motion", "view_side", "wrap_angle"]

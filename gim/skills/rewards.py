@@ -1,19 +1,33 @@
 """The paper's generic skill set (Table "Generic skill set and dedicated reward functions").
 
 Each reward is a small pure function of one step's :class:`SkillInput`: the
-decoded wheel controls, the normalised rpm, the proximity distances and the
-camera's per-column reading.  Precision the table leaves open (DESIGN.md 5):
+decoded wheel controls, the normalised rpm, the proximity distances, the
+camera's view of the start obstacle, and what the robot actually did in the
+step (its forward displacement and yaw change).  The table's conditions on
+forces and directions are kept as written; a reward also needs the behaviour
+the skill's name says, or the optimiser games it (zero force on equal wheels
+is "equal forces" and stands still; an rpm reward is maximised by driving
+straight).  The project's precise definitions (README, "The skills"):
 
 * ``F_right ~ F_left`` means ``|F_right - F_left| <= 0.1 F_max``;
 * ``rpm`` is the mean wheel speed normalised to [0, 1] by the maximum;
-* bounce back gives -1 when any proximity sensor reads under ``tau`` (0.3 m);
-* turn around gives 1 on a step where the obstacle seen at the episode's start
-  lies in the other half of the camera's view, or is out of view behind (the
-  heading has turned by at least 150 degrees).
+* zero force is not movement: a move needs a mean wheel force of at least
+  ``FORCE_MIN`` and a forward displacement of at least ``V_MIN`` per step in
+  its direction, a turn that force and a yaw change of at least ``YAW_MIN``
+  per step of its sign;
+* a quick skill is faster than its plain one: a plain skill's mean wheel
+  speed is at most ``RPM_PLAIN_MAX``, a quick skill's reward is the rpm;
+* bounce back gives -1 at a step where a proximity sensor reads under ``tau``
+  (0.3 m) or the nearest obstacle is not yet ``BOUNCE_GAIN`` farther than at
+  the episode's start: it must move away from the obstacle;
+* turn around gives 1 at a step where the heading has turned by at least 150
+  degrees from the start (the obstacle faced at the start is then behind).
 
 Note: the table defines "turn right" as *more force on the right wheel* (and
 "turn left" as more on the left), which on a differential drive turns the
-robot the other way.  It is followed here as written.
+robot counter-clockwise (yaw increasing).  It is followed here as written, and
+the yaw sign a turn needs is the one those forces give: "turn right" turns
+counter-clockwise, "turn left" clockwise.
 """
 
 from __future__ import annotations
@@ -26,6 +40,11 @@ import numpy as np
 FORCE_TOLERANCE = 0.1  # |F_right - F_left| <= 0.1 F_max counts as equal
 TAU = 0.3  # m, bounce back's distance
 TURN_AROUND_DEG = 150.0
+FORCE_MIN = 0.1  # of F_max: the least mean wheel force that drives (zero force only coasts)
+V_MIN = 0.02  # m per control step (0.2 m/s): the least forward displacement that is movement
+YAW_MIN = 0.05  # rad per control step (0.5 rad/s): the least yaw change that is a turn
+RPM_PLAIN_MAX = 0.6  # a plain skill's mean wheel speed is at most this; the quick ones are rewarded by rpm
+BOUNCE_GAIN = 0.1  # m: bounce back must leave the nearest obstacle this much farther than at the start
 
 
 @dataclass(frozen=True)
@@ -41,6 +60,9 @@ class SkillInput:
     start_side: int = 0  # turn around: side of the view the obstacle was on at the start (-1 left, +1 right)
     obstacle_side: int = 0  # turn around: side it is on now (0 = not in view)
     heading_change_deg: float = 0.0  # turn around: |heading - heading at the start|
+    forward: float = 0.0  # m: the step's displacement along the heading it started with (negative: backward)
+    yaw_rate: float = 0.0  # rad: the step's change of heading (positive: counter-clockwise)
+    start_nearest: float = 0.0  # m: the nearest proximity reading at the episode's start (bounce back)
 
 
 def forces_equal(x: SkillInput, tol: float = FORCE_TOLERANCE) -> bool:
@@ -53,46 +75,66 @@ def both(x: SkillInput, direction: int) -> bool:
     return x.dir_left == direction and x.dir_right == direction
 
 
+def driven(x: SkillInput) -> bool:
+    """The wheels are driven: a mean force of at least ``FORCE_MIN`` (with zero force the robot only coasts)."""
+    return (x.force_left + x.force_right) / 2 >= FORCE_MIN - 1e-12
+
+
+def moving(x: SkillInput, direction: int) -> bool:
+    """The driven robot moved at least ``V_MIN`` in ``direction`` (+1 forward, -1 backward) in the step."""
+    return driven(x) and direction * x.forward >= V_MIN
+
+
+def turning(x: SkillInput, sign: int) -> bool:
+    """The driven robot's heading changed by at least ``YAW_MIN`` with ``sign`` (+1 counter-clockwise)."""
+    return driven(x) and sign * x.yaw_rate >= YAW_MIN
+
+
+def plain(x: SkillInput) -> bool:
+    """Not quick: the mean wheel speed is at most ``RPM_PLAIN_MAX``."""
+    return x.rpm <= RPM_PLAIN_MAX + 1e-12
+
+
 def move_forward(x: SkillInput) -> float:
-    return 1.0 if forces_equal(x) and both(x, +1) else 0.0
+    return 1.0 if forces_equal(x) and both(x, +1) and moving(x, +1) and plain(x) else 0.0
 
 
 def move_backward(x: SkillInput) -> float:
-    return 1.0 if forces_equal(x) and both(x, -1) else 0.0
+    return 1.0 if forces_equal(x) and both(x, -1) and moving(x, -1) and plain(x) else 0.0
 
 
 def turn_right(x: SkillInput) -> float:
-    return 1.0 if x.force_right > x.force_left and both(x, +1) else 0.0
+    return 1.0 if x.force_right > x.force_left and both(x, +1) and turning(x, +1) and plain(x) else 0.0
 
 
 def turn_left(x: SkillInput) -> float:
-    return 1.0 if x.force_right < x.force_left and both(x, +1) else 0.0
+    return 1.0 if x.force_right < x.force_left and both(x, +1) and turning(x, -1) and plain(x) else 0.0
 
 
 def quick_forward(x: SkillInput) -> float:
-    return x.rpm if forces_equal(x) and both(x, +1) else 0.0
+    return x.rpm if forces_equal(x) and both(x, +1) and moving(x, +1) else 0.0
 
 
 def quick_backward(x: SkillInput) -> float:
-    return x.rpm if forces_equal(x) and both(x, -1) else 0.0
+    return x.rpm if forces_equal(x) and both(x, -1) and moving(x, -1) else 0.0
 
 
 def quick_turn_right(x: SkillInput) -> float:
-    return x.rpm if x.force_right > x.force_left and both(x, +1) else 0.0
+    return x.rpm if x.force_right > x.force_left and both(x, +1) and turning(x, +1) else 0.0
 
 
 def quick_turn_left(x: SkillInput) -> float:
-    return x.rpm if x.force_right < x.force_left and both(x, +1) else 0.0
+    return x.rpm if x.force_right < x.force_left and both(x, +1) and turning(x, -1) else 0.0
 
 
 def bounce_back(x: SkillInput, tau: float = TAU) -> float:
-    return -1.0 if bool(np.any(np.asarray(x.distances) < tau)) else 0.0
+    d = np.asarray(x.distances)
+    away = float(d.min()) >= x.start_nearest + BOUNCE_GAIN
+    return -1.0 if bool(np.any(d < tau)) or not away else 0.0
 
 
 def turn_around(x: SkillInput) -> float:
-    behind = x.heading_change_deg >= TURN_AROUND_DEG
-    other_half = x.start_side != 0 and x.obstacle_side == -x.start_side
-    return 1.0 if behind or other_half else 0.0
+    return 1.0 if x.heading_change_deg >= TURN_AROUND_DEG else 0.0
 
 
 @dataclass(frozen=True)

@@ -203,6 +203,9 @@ class SkillTrainer:
             summary = self.summary()
             mlflow.log_metrics({f"final/{k}/{n}": v for k in ("success", "exploration") for n, v in summary[k].items()})
             lib = self.save_library(summary)
+            check = self.check(lib)
+            summary["check"] = {n: r["passed"] for n, r in check.items()}
+            mlflow.log_metrics({f"check/{n}": float(r["passed"]) for n, r in check.items()})
             self._write_tables(summary)
             mlflow.log_artifacts(str(lib), artifact_path="skill_library")
             mlflow.log_artifact(str(self.run_dir / "cycles.csv"))
@@ -232,6 +235,15 @@ class SkillTrainer:
             OmegaConf.to_container(self.cfg, resolve=True),
             summary,
         )
+
+    def check(self, lib: Path) -> dict:
+        """The finished library's behaviour check (:mod:`gim.skills.check`), kept as ``library/check.json``."""
+        from gim.skills.check import check_library
+
+        sl = self.cfg.skill_learning
+        check = check_library(SkillLibrary.load(lib), OmegaConf.to_object(self.cfg.env), float(sl.tau))
+        runs.write_json_atomic(lib / "check.json", check)
+        return check
 
     def _write_tables(self, summary: dict) -> None:
         import pandas as pd
