@@ -388,3 +388,76 @@ def bench_learning_step(overrides: list[str], repeats: int = 5) -> dict:
         out[f"{kind}_ratio_range"] = [round(float(paired.min()), 3), round(float(paired.max()), 3)]
     out["repeats"] = repeats
     return out
+
+
+def _pendulum_return(model, episodes: int = 10, seed: int = 10_000) -> float:
+    """Mean undiscounted return of ``model``'s deterministic actor on Pendulum-v1 over seeded episodes."""
+    import gymnasium as gym
+
+    env = gym.make("Pendulum-v1")
+    total = []
+    for e in range(episodes):
+        obs, _ = env.reset(seed=seed + e)
+        done, ret = False, 0.0
+        while not done:
+            action, _ = model.predict(obs, deterministic=True)
+            obs, r, terminated, truncated, _ = env.step(action)
+            ret += float(r)
+            done = terminated or truncated
+        total.append(ret)
+    env.close()
+    return float(np.mean(total))
+
+
+def bench_sanity(overrides: list[str], seeds: int = 3, steps: int = 20_000, threshold: float = -300.0) -> dict:
+    """A sanity anchor for the learner: the project's DDPG (the lean path, phase 2's atomic learners' settings:
+    ``method=im_morl``'s ``method.ddpg``) and plain SB3 DDPG with the same hyper-parameters and OU noise, side
+    by side on Gymnasium's Pendulum-v1, ``seeds`` seeds of ``steps`` steps each; each seed's mean deterministic
+    return over 10 episodes.  Passes when both sides' mean over seeds is above ``threshold`` (RLlib's tuned
+    DDPG example expects about -160 in 10-20k steps)."""
+    import gymnasium as gym
+    from stable_baselines3 import DDPG
+    from stable_baselines3.common.noise import OrnsteinUhlenbeckActionNoise
+
+    from gim.config import compose
+    from gim.ddpg import PolicyDDPG, configure_torch, make_ddpg
+
+    cfg = compose(["method=im_morl", *overrides])
+    configure_torch(cfg.compute)
+    d = cfg.method.ddpg
+    out: dict = {"steps": int(steps), "seeds": int(seeds), "threshold": threshold, "settings": dict(d)}
+    for side in ("project", "sb3"):
+        returns, secs = [], []
+        for s in range(int(seeds)):
+            env = gym.make("Pendulum-v1")
+            t0 = time.perf_counter()
+            if side == "project":
+                model = make_ddpg(PolicyDDPG, env, d, s, "cpu", True)
+            else:
+                n = env.action_space.shape[0]
+                noise = OrnsteinUhlenbeckActionNoise(
+                    np.zeros(n), float(d.ou_sigma) * np.ones(n), theta=float(d.ou_theta), dt=float(d.ou_dt)
+                )
+                model = DDPG(
+                    "MlpPolicy",
+                    env,
+                    learning_rate=float(d.learning_rate),
+                    buffer_size=int(d.buffer_size),
+                    learning_starts=int(d.learning_starts),
+                    batch_size=int(d.batch_size),
+                    tau=float(d.tau),
+                    gamma=float(d.gamma),
+                    train_freq=int(d.train_freq),
+                    gradient_steps=int(d.gradient_steps),
+                    action_noise=noise,
+                    policy_kwargs={"net_arch": list(d.net_arch)},
+                    seed=s,
+                    device="cpu",
+                )
+            model.learn(int(steps))
+            secs.append(time.perf_counter() - t0)
+            returns.append(_pendulum_return(model))
+            env.close()
+        out[side] = {"returns": returns, "mean": float(np.mean(returns)), "seconds": secs}
+    out["passed"] = bool(out["project"]["mean"] > threshold and out["sb3"]["mean"] > threshold)
+    return out

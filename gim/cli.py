@@ -510,6 +510,15 @@ def bench_price(overrides: Overrides = None) -> None:
     typer.echo(json.dumps({"price": run(list(overrides or []))}, indent=2))
 
 
+@bench_app.command("sanity")
+def bench_sanity(overrides: Overrides = None) -> None:
+    """The learner's sanity anchor: the project's DDPG and plain SB3 DDPG on Pendulum-v1, 3 seeds x 20,000
+    steps, as JSON; passes when both reach a mean deterministic return above -300."""
+    from gim.bench import bench_sanity as run
+
+    typer.echo(json.dumps({"sanity": run(list(overrides or []))}, indent=2))
+
+
 @bench_app.command("morl")
 def bench_morl(overrides: Overrides = None) -> None:
     """Training throughput of GIM-MORL and IM-MORL (needs a skill library), as JSON."""

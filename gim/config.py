@@ -263,10 +263,19 @@ class IMMORLConfig(RFPBMethodConfig):
     name: str = "im_morl"
 
 
+class SkillOrder(str, Enum):
+    paper = "paper"  # the skill line in the paper's table order
+    behaviour = "behaviour"  # neighbours behave alike, idle skills dropped (gim.skills.check.behaviour_order)
+
+
 @dataclass
 class GIMMORLConfig(RFPBMethodConfig):
     name: str = "gim_morl"
     skill_steps: int = 5  # control steps per chosen skill
+    # the order of the skills along HDDPG's one continuous action (the project's choice; the paper's is silent)
+    skill_order: SkillOrder = SkillOrder.paper
+    # HDDPG's OU noise sigma in bins of the skill line (a bin is 2 / n wide): 1 with 10 skills is sigma 0.2
+    noise_bins: float = 1.0
 
 
 class DriftDetector(str, Enum):

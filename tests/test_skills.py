@@ -295,3 +295,90 @@ def test_gime_practises_every_skill_once_before_its_q_learner_chooses():
     assert sorted(first) == list(range(10)) and first != list(range(10))
     state = g.state_dict()
     assert state["visits"] == [1] * 10
+
+
+def _library_of(tmp_path, outputs: dict[str, list[float]], default=(-1.0, -1.0, 1.0, 1.0)):
+    """A library whose skill ``name`` always outputs ``outputs[name]`` (every other skill: ``default``)."""
+    import gymnasium as gym
+
+    actors = {}
+    for name in R.SKILL_NAMES:
+        net = actor_network(144, 4, [8])
+        target = np.clip(np.asarray(outputs.get(name, default), dtype=np.float32), -0.999, 0.999)
+        with torch.no_grad():
+            for p in net.parameters():
+                p.zero_()
+            net[-2].bias.copy_(torch.atanh(torch.as_tensor(target)))
+        actors[name] = net
+    SkillLibrary.save(tmp_path / "lib", actors, gym.spaces.Box(0, 1, (144,)), gym.spaces.Box(-1, 1, (4,)), [8], {}, {})
+    return SkillLibrary.load(tmp_path / "lib")
+
+
+def test_the_behaviour_check_fails_a_skill_that_stands_still_and_passes_one_that_drives(tmp_path):
+    from gim.skills.check import check_library, format_check
+
+    lib = _library_of(
+        tmp_path,
+        {
+            "move_forward": [-1.0, -1.0, -1.0, -1.0],  # zero force, backward: the probe's "success 1.00" skill
+            "quick_forward": [1.0, 1.0, 1.0, 1.0],  # full force on both wheels, forward
+            "turn_right": [-0.6, 0.6, 1.0, 1.0],  # more force on the right wheel: counter-clockwise
+            "quick_turn_right": [0.2, 1.0, 1.0, 1.0],
+            "turn_around": [1.0, 1.0, -1.0, 1.0],  # spin in place
+        },
+    )
+    check = check_library(lib, poses=12, steps=20)
+    assert not check["move_forward"]["passed"]
+    assert abs(check["move_forward"]["behaviour"]["forward"]) < 0.005  # it stands still
+    assert check["quick_forward"]["behaviour"]["forward"] > 0.05
+    assert check["turn_right"]["passed"] and check["turn_right"]["behaviour"]["yaw"] > 0.05
+    assert check["turn_around"]["passed"] and check["turn_around"]["behaviour"]["heading_change_deg"] >= 150
+    # quick forward drives, but its plain partner stands still: faster than it, and passes
+    assert check["quick_forward"]["passed"]
+    text = format_check(check)
+    assert "move_forward" in text and "FAIL (forward >= 0.02 m/step)" in text
+    assert text.splitlines()[-1] == f"{sum(r['passed'] for r in check.values())} of 10 skills pass"
+
+
+def test_the_behaviour_check_runs_on_a_trained_smoke_library(tmp_path, monkeypatch):
+    from gim.skills.check import check_library
+    from gim.skills.trainer import train_skills
+
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path}/mlflow.db")
+    cfg = compose([f"runs_dir={tmp_path}", "sampler=random"])
+    summary = train_skills(cfg, progress=False)
+    folder = tmp_path / "skills" / "random" / "seed0" / "library"
+    stored = json.loads((folder / "check.json").read_text())
+    assert summary["check"] == {n: r["passed"] for n, r in stored.items()}
+    again = check_library(SkillLibrary.load(folder))
+    assert again == stored  # seeded: the same poses, the same measurements
+
+
+def test_the_behaviour_order_puts_alike_skills_side_by_side():
+    from gim.skills.check import behaviour_order
+
+    def b(fwd, yaw, ok=True):
+        return {"behaviour": {"forward": fwd, "yaw": yaw}, "passed": ok}
+
+    check = {
+        "move_forward": b(0.05, 0.0),
+        "move_backward": b(-0.05, 0.0),
+        "turn_right": b(0.0, 0.2),
+        "turn_left": b(0.0, -0.2),
+        "quick_forward": b(0.09, 0.0),
+        "quick_backward": b(-0.09, 0.0, ok=False),  # idle: dropped
+        "quick_turn_right": b(0.05, 0.1),
+        "quick_turn_left": b(0.05, -0.1),
+        "bounce_back": b(-0.06, 0.01),
+        "turn_around": b(0.0, 0.3),
+    }
+    line = behaviour_order(check)
+    assert "quick_backward" not in line and len(line) == 9
+    pos = {n: i for i, n in enumerate(line)}
+    # the forward movers sit together, flanked by the forward turns, the backward movers at one end
+    assert abs(pos["move_forward"] - pos["quick_forward"]) == 1
+    assert {line[0], line[-1]} & {"move_backward", "bounce_back"}
+    assert (
+        abs(pos["quick_turn_right"] - pos["move_forward"]) <= 2
+        and abs(pos["quick_turn_left"] - pos["move_forward"]) <= 2
+    )

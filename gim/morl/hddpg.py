@@ -33,11 +33,25 @@ class SkillExecution(gym.Wrapper):
     """The skill-level (semi-MDP) view of an env: one action = one skill for ``skill_steps`` steps."""
 
     def __init__(
-        self, env: gym.Env, library: SkillLibrary, preference: np.ndarray, skill_steps: int, gamma: float
+        self,
+        env: gym.Env,
+        library: SkillLibrary,
+        preference: np.ndarray,
+        skill_steps: int,
+        gamma: float,
+        line: list[int] | None = None,
     ) -> None:
         super().__init__(env)
         library.check_spaces(env.observation_space, env.action_space)
         self.library = library
+        #: the skill line: the library indices the n equal intervals of the action decode to, in order
+        self.line = list(range(len(library.names))) if line is None else [int(i) for i in line]
+        #: how often each library skill was chosen, per phase ("train", "test"); ``phase`` says which counts
+        self.phase = "train"
+        self.choices = {
+            "train": np.zeros(len(library.names), dtype=np.int64),
+            "test": np.zeros(len(library.names), dtype=np.int64),
+        }
         self.preference = np.asarray(preference, dtype=np.float64)
         self.skill_steps = int(skill_steps)
         self.gamma = float(gamma)
@@ -50,7 +64,8 @@ class SkillExecution(gym.Wrapper):
         return obs, info
 
     def step(self, action):
-        skill = decode_skill(np.asarray(action).reshape(-1)[0], len(self.library.names))
+        skill = self.line[decode_skill(np.asarray(action).reshape(-1)[0], len(self.line))]
+        self.choices[self.phase][skill] += 1
         discount = 1.0
         vector = discounted_vector = None
         obs = self._obs
@@ -73,6 +88,17 @@ class SkillExecution(gym.Wrapper):
             info, skill=skill, skill_steps=steps, vector_reward=vector, discounted_vector_reward=discounted_vector
         )
         return obs, total, terminated, truncated, info
+
+
+def pre_tanh_abs_mean(model, observations: np.ndarray) -> float:
+    """The mean |pre-tanh output| of a DDPG actor (``mu`` without its last ``Tanh``) over ``observations``: near
+    0 the actor's gradient flows, above about 3 the tanh is saturated and the actor stops learning."""
+    import torch
+
+    mu = model.actor.mu
+    with torch.no_grad():
+        x = torch.as_tensor(observations, dtype=torch.float32, device=model.device).reshape(len(observations), -1)
+        return float(mu[:-1](x).abs().mean()) if len(observations) else float("nan")
 
 
 class HDDPG(LeanUpdate, ActsFromTheStart, LeanActing, DDPG):

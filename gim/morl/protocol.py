@@ -237,6 +237,8 @@ def run_protocol(cfg: DictConfig, progress: bool = True) -> dict:
                     "sum_of_median_rewards": summary["sum_of_median_rewards"],
                     "train_episodes_used": summary["train_episodes_used"],
                     "bookkeeping_episodes": summary["bookkeeping_episodes"],
+                    **{f"control_steps/{k}": float(v) for k, v in summary["control_steps_used"].items()},
+                    **{k: float(v) for k, v in summary["method_metrics"].items() if np.isfinite(v)},
                 }
             )
             mlflow.log_artifact(str(out / "episodes.csv"))
@@ -327,6 +329,7 @@ def _finish(cfg: DictConfig, out: Path, rows: list[dict], method, prefs, mlflow_
         "env_episodes_used": episodes_used,
         "control_steps_used": steps_used,
         "rules": rules_of(cfg),
+        "method_metrics": method.run_metrics(),
         "mlflow_run_id": mlflow_run_id,
     }
     (out / "summary.json").write_text(json.dumps(summary, indent=2))

@@ -70,7 +70,10 @@ RPM_MARGIN = 0.05  # a quick skill's rpm must exceed its plain one's by at least
 CRITERIA: dict[str, tuple[str, Callable[[dict[str, Behaviour]], bool]]] = {
     "move_forward": (f"forward >= {V_MIN} m/step", lambda b: b["move_forward"].forward >= V_MIN),
     "move_backward": (f"forward <= -{V_MIN} m/step", lambda b: b["move_backward"].forward <= -V_MIN),
-    "turn_right": (f"yaw >= {YAW_MIN} rad/step (the table's: counter-clockwise)", lambda b: b["turn_right"].yaw >= YAW_MIN),
+    "turn_right": (
+        f"yaw >= {YAW_MIN} rad/step (the table's: counter-clockwise)",
+        lambda b: b["turn_right"].yaw >= YAW_MIN,
+    ),
     "turn_left": (f"yaw <= -{YAW_MIN} rad/step (the table's: clockwise)", lambda b: b["turn_left"].yaw <= -YAW_MIN),
     "quick_forward": (
         f"forward >= {V_MIN} m/step and rpm >= move forward's + {RPM_MARGIN}",
@@ -78,12 +81,15 @@ CRITERIA: dict[str, tuple[str, Callable[[dict[str, Behaviour]], bool]]] = {
     ),
     "quick_backward": (
         f"forward <= -{V_MIN} m/step and rpm >= move backward's + {RPM_MARGIN}",
-        lambda b: b["quick_backward"].forward <= -V_MIN
-        and b["quick_backward"].rpm >= b["move_backward"].rpm + RPM_MARGIN,
+        lambda b: (
+            b["quick_backward"].forward <= -V_MIN and b["quick_backward"].rpm >= b["move_backward"].rpm + RPM_MARGIN
+        ),
     ),
     "quick_turn_right": (
         f"yaw >= {YAW_MIN} rad/step and rpm >= turn right's + {RPM_MARGIN}",
-        lambda b: b["quick_turn_right"].yaw >= YAW_MIN and b["quick_turn_right"].rpm >= b["turn_right"].rpm + RPM_MARGIN,
+        lambda b: (
+            b["quick_turn_right"].yaw >= YAW_MIN and b["quick_turn_right"].rpm >= b["turn_right"].rpm + RPM_MARGIN
+        ),
     ),
     "quick_turn_left": (
         f"yaw <= -{YAW_MIN} rad/step and rpm >= turn left's + {RPM_MARGIN}",
@@ -139,7 +145,9 @@ def behaviour_order(check: dict) -> list[str]:
 
 def format_check(check: dict) -> str:
     """The check as a table (one line per skill)."""
-    lines = [f"{'skill':18s} {'fwd m/step':>10s} {'yaw rad/step':>12s} {'rpm':>5s} {'turned':>7s} {'away m':>7s}  result"]
+    lines = [
+        f"{'skill':18s} {'fwd m/step':>10s} {'yaw rad/step':>12s} {'rpm':>5s} {'turned':>7s} {'away m':>7s}  result"
+    ]
     for n, r in check.items():
         b = r["behaviour"]
         lines.append(

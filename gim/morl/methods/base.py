@@ -131,6 +131,10 @@ class Method(ABC):
     def write_records(self, folder) -> None:
         """Method-specific records for the finished run's folder (none by default)."""
 
+    def run_metrics(self) -> dict[str, float]:
+        """Method-specific metrics of the finished run (``summary.json``'s ``method_metrics`` and MLflow)."""
+        return {}
+
     @abstractmethod
     def train_block(self, block: int, episodes: int) -> tuple[np.ndarray, list[EpisodeRecord]]:
         """One training block of ``episodes`` episodes; returns the preference it trained on and its episodes."""

@@ -2,23 +2,86 @@
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
 import numpy as np
 
-from gim.morl.hddpg import HDDPG, SkillExecution
+from gim.morl.hddpg import HDDPG, SkillExecution, pre_tanh_abs_mean
 from gim.morl.methods.im_morl import IMMORL
 
 
 class GIMMORL(IMMORL):
-    """Explorer + RFPB + HDDPG: the policies choose skills, the skills drive the wheels."""
+    """Explorer + RFPB + HDDPG: the policies choose skills, the skills drive the wheels.
+
+    The skill line (``method.skill_order``): the table's order, or ``behaviour`` (the library's behaviour check,
+    :func:`gim.skills.check.behaviour_order`: neighbours behave alike, idle skills dropped).  HDDPG's OU noise
+    is ``method.noise_bins`` bins of that line wide.  Every skill choice is counted per phase
+    (``skill_choices.json``), and the finished run reports its actor's mean |pre-tanh| output.
+    """
 
     name = "gim_morl"
     uses_skills = True
     reward_key = "discounted_vector_reward"  # a skill's reward: its steps' discounted sum
 
+    def skill_line(self) -> list[str]:
+        if str(getattr(self.cfg.method.skill_order, "value", self.cfg.method.skill_order)) == "behaviour":
+            from omegaconf import OmegaConf
+
+            from gim.skills.check import behaviour_order, check_library
+
+            env = OmegaConf.to_object(self.cfg.env)
+            return behaviour_order(check_library(self.library, env, float(self.cfg.skill_learning.tau)))
+        return list(self.library.names)
+
     def make_env(self):
         pref = np.full(self.n_objectives, 1.0 / self.n_objectives)
         m = self.cfg.method
-        return SkillExecution(self.recorder, self.library, pref, int(m.skill_steps), float(m.ddpg.gamma))
+        self.line = self.skill_line()
+        index = [self.library.names.index(n) for n in self.line]
+        return SkillExecution(self.recorder, self.library, pref, int(m.skill_steps), float(m.ddpg.gamma), index)
+
+    def ddpg_config(self):
+        from omegaconf import OmegaConf
+
+        sigma = float(self.cfg.method.noise_bins) * 2.0 / len(self.line)
+        return OmegaConf.merge(self.cfg.method.ddpg, {"ou_sigma": sigma})
 
     def optimiser_class(self):
         return HDDPG, {"skill_steps": int(self.cfg.method.skill_steps)}
+
+    def train_block(self, block, episodes):
+        self.env.phase = "train"
+        return super().train_block(block, episodes)
+
+    def test_block(self, preference, episodes, block):
+        self.env.phase = "test"
+        return super().test_block(preference, episodes, block)
+
+    def save(self, folder: Path) -> None:
+        super().save(folder)
+        choices = {k: v.tolist() for k, v in self.env.choices.items()}
+        (folder / "skill_choices.json").write_text(json.dumps(choices))
+
+    def load(self, folder: Path) -> None:
+        super().load(folder)
+        f = folder / "skill_choices.json"
+        if f.is_file():
+            for k, v in json.loads(f.read_text()).items():
+                self.env.choices[k] = np.asarray(v, dtype=np.int64)
+
+    def write_records(self, folder) -> None:
+        super().write_records(folder)
+        names = self.library.names
+        out = {
+            "line": self.line,
+            **{k: dict(zip(names, map(int, v), strict=True)) for k, v in self.env.choices.items()},
+        }
+        (Path(folder) / "skill_choices.json").write_text(json.dumps(out, indent=2))
+
+    def run_metrics(self) -> dict[str, float]:
+        buf = self.model.replay_buffer
+        n = buf.size()
+        idx = np.linspace(0, n - 1, num=min(n, 2000)).astype(int) if n else np.array([], dtype=int)
+        obs = buf.observations[idx, 0] if n else np.zeros((0, self.recorder.observation_space.shape[0]))
+        return {"hddpg_pre_tanh_abs_mean": pre_tanh_abs_mean(self.model, obs)}

@@ -73,7 +73,11 @@ class IMMORL(Method):
             )
         device = resolve_device(self.cfg.compute)
         lean = bool(self.cfg.compute.lean_update)
-        return make_ddpg(cls, self.env, self.cfg.method.ddpg, stream_seed(self.seed, 22), device, lean, **extra)
+        return make_ddpg(cls, self.env, self.ddpg_config(), stream_seed(self.seed, 22), device, lean, **extra)
+
+    def ddpg_config(self):
+        """The optimiser's hyper-parameters (``method.ddpg``)."""
+        return self.cfg.method.ddpg
 
     def set_preference(self, preference: np.ndarray) -> None:
         self.env.preference = np.asarray(preference, dtype=np.float64)
