@@ -528,9 +528,20 @@ def bench_morl(overrides: Overrides = None) -> None:
 
 
 def main() -> None:
-    """Console entry point: a UserError becomes one line on stderr and exit code 2."""
+    """Console entry point: a UserError becomes one line on stderr and exit code 2; SIGINT and SIGTERM one line
+    saying where the run resumes from, and exit code 130 or 143."""
+    import signal
+
+    from gim.errors import Interrupted, raise_interrupted
+
+    signal.signal(signal.SIGINT, raise_interrupted)
+    signal.signal(signal.SIGTERM, raise_interrupted)
     try:
-        app(standalone_mode=False)
+        code = app(standalone_mode=False)
+    except Interrupted as exc:
+        name = signal.Signals(exc.signum).name
+        typer.echo(f"gim: interrupted by {name}; {exc.where or 'finished runs are kept'}", err=True)
+        sys.exit(exc.exit_code)
     except UserError as exc:
         typer.echo(f"gim: error: {exc}", err=True)
         sys.exit(2)
@@ -545,6 +556,8 @@ def main() -> None:
         if isinstance(exc, click.exceptions.Abort):
             sys.exit(130)
         raise
+    if isinstance(code, int) and code != 0:  # an Exit(code) Typer returned instead of raising
+        sys.exit(code)
 
 
 if __name__ == "__main__":

@@ -90,10 +90,35 @@ def mlflow_run(
     all_tags = dict(tags or {})
     if parent and run_id is None:
         all_tags["mlflow.parentRunId"] = parent
-    with mlflow.start_run(run_id=run_id, experiment_id=exp_id, run_name=run_name, tags=all_tags) as run:
+    from gim.errors import Interrupted
+
+    run = mlflow.start_run(run_id=run_id, experiment_id=exp_id, run_name=run_name, tags=all_tags)
+    try:
         if run_id is None:
             params = flat_params(cfg)
             items = list(params.items())
             for i in range(0, len(items), 100):
                 mlflow.log_params(dict(items[i : i + 100]))
         yield run
+    except Interrupted:  # SIGINT or SIGTERM: the run is KILLED, and resumes later under the same id
+        mlflow.end_run(status="KILLED")
+        raise
+    except BaseException:
+        mlflow.end_run(status="FAILED")
+        raise
+    mlflow.end_run(status="FINISHED")
+
+
+@contextmanager
+def resumable_at(folder: Path, done: Any, unit: str) -> Iterator[None]:
+    """On :class:`gim.errors.Interrupted`, say where ``folder``'s run resumes from (``done()``: the finished
+    blocks or cycles in its checkpoint)."""
+    from gim.errors import Interrupted
+
+    try:
+        yield
+    except Interrupted as exc:
+        n = int(done() or 0)
+        where = f"after {unit} {n}" if n else "from its start"
+        exc.where = exc.where or f"{folder} resumes {where} when the same command runs again"
+        raise

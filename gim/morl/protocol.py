@@ -159,7 +159,7 @@ def run_protocol(cfg: DictConfig, progress: bool = True) -> dict:
     from tqdm.auto import tqdm
 
     from gim.ddpg import configure_torch
-    from gim.tracking import mlflow_run
+    from gim.tracking import mlflow_run, resumable_at
 
     runs.check_writable(cfg.runs_dir)
     configure_torch(cfg.compute)
@@ -187,50 +187,54 @@ def run_protocol(cfg: DictConfig, progress: bool = True) -> dict:
     total = n_train + len(prefs)
     name = f"morl-{cfg.method.name}-{cfg.scenario.name}-{group_name(bool(cfg.stationary))}-seed{int(cfg.seed)}"
     try:
-        with mlflow_run(cfg, name, state.get("mlflow_run_id"), tags={"phase": "morl"}) as run:
-            bar = tqdm(total=total, initial=done, desc=name, unit="block", disable=not progress, file=sys.stderr)
-            for b in range(done, total):
-                if b < n_train:
-                    phase, block, episodes = "train", b, sizes[b]
-                    if method.learns:
-                        pref, records = method.train_block(block, episodes)
-                    else:  # a floor learns nothing: its clock advances, its training phase is not played
-                        pref, records = np.full(method.n_objectives, 1.0 / method.n_objectives), []
-                        method.recorder.skip(episodes)
-                else:
-                    phase, block = "test", b - n_train
-                    pref, episodes = prefs[block], int(cfg.protocol.test_episodes)
-                    records = method.test_block(pref, episodes, block)
-                if method.learns or phase == "test":
-                    _check_block(cfg.method.name, phase, block, records, episodes)
-                new = [_row(phase, block, pref, r) for r in records]
-                new += [_row("bookkeeping", block, pref, r) for r in method.recorder.pop_bookkeeping()]
-                rows.extend(new)
-                scal = [r["scalarised"] for r in new if r["phase"] == phase]
-                if scal:
-                    median = float(np.median(scal))
-                    mlflow.log_metrics({f"{phase}/median_scalarised": median, f"{phase}/w1": float(pref[0])}, step=b)
-                method_dir = f"method.b{b + 1}"  # a new folder per block: a kill never leaves a mixed one
-                method.save(ckpt / method_dir)
-                runs.write_state(
-                    ckpt,
-                    {
-                        "blocks_done": b + 1,
-                        "method_dir": method_dir,
-                        "rows": rows,
-                        "protocol_episode": int(method.recorder.episode),
-                        "bookkeeping_episodes": int(method.recorder.bookkeeping_episodes),
-                        "mlflow_run_id": run.info.run_id,
-                        "config_hash": h,
-                    },
-                )
-                for old in ckpt.glob("method.b*"):
-                    if old.name != method_dir:
-                        shutil.rmtree(old)
-                what = f"median {np.median(scal):.2f}" if scal else "no training (floor)"
-                bar.set_postfix_str(f"{phase} w1={pref[0]:.2f} {what}")
-                bar.update(1)
-            bar.close()
+        with (
+            resumable_at(out, lambda: runs.read_state(ckpt).get("blocks_done", 0), "block"),
+            mlflow_run(cfg, name, state.get("mlflow_run_id"), tags={"phase": "morl"}) as run,
+        ):
+            with tqdm(total=total, initial=done, desc=name, unit="block", disable=not progress, file=sys.stderr) as bar:
+                for b in range(done, total):
+                    if b < n_train:
+                        phase, block, episodes = "train", b, sizes[b]
+                        if method.learns:
+                            pref, records = method.train_block(block, episodes)
+                        else:  # a floor learns nothing: its clock advances, its training phase is not played
+                            pref, records = np.full(method.n_objectives, 1.0 / method.n_objectives), []
+                            method.recorder.skip(episodes)
+                    else:
+                        phase, block = "test", b - n_train
+                        pref, episodes = prefs[block], int(cfg.protocol.test_episodes)
+                        records = method.test_block(pref, episodes, block)
+                    if method.learns or phase == "test":
+                        _check_block(cfg.method.name, phase, block, records, episodes)
+                    new = [_row(phase, block, pref, r) for r in records]
+                    new += [_row("bookkeeping", block, pref, r) for r in method.recorder.pop_bookkeeping()]
+                    rows.extend(new)
+                    scal = [r["scalarised"] for r in new if r["phase"] == phase]
+                    if scal:
+                        median = float(np.median(scal))
+                        mlflow.log_metrics(
+                            {f"{phase}/median_scalarised": median, f"{phase}/w1": float(pref[0])}, step=b
+                        )
+                    method_dir = f"method.b{b + 1}"  # a new folder per block: a kill never leaves a mixed one
+                    method.save(ckpt / method_dir)
+                    runs.write_state(
+                        ckpt,
+                        {
+                            "blocks_done": b + 1,
+                            "method_dir": method_dir,
+                            "rows": rows,
+                            "protocol_episode": int(method.recorder.episode),
+                            "bookkeeping_episodes": int(method.recorder.bookkeeping_episodes),
+                            "mlflow_run_id": run.info.run_id,
+                            "config_hash": h,
+                        },
+                    )
+                    for old in ckpt.glob("method.b*"):
+                        if old.name != method_dir:
+                            shutil.rmtree(old)
+                    what = f"median {np.median(scal):.2f}" if scal else "no training (floor)"
+                    bar.set_postfix_str(f"{phase} w1={pref[0]:.2f} {what}")
+                    bar.update(1)
             summary = _finish(cfg, out, rows, method, prefs, run.info.run_id)
             mlflow.log_metrics(
                 {

@@ -173,33 +173,36 @@ class SkillTrainer:
         import mlflow
         from tqdm.auto import tqdm
 
-        from gim.tracking import mlflow_run
+        from gim.tracking import mlflow_run, resumable_at
 
         cycles = int(self.cfg.skill_learning.cycles)
         name = f"skills-{self.cfg.sampler.name}-seed{self.seed}"
-        with mlflow_run(self.cfg, name, self.mlflow_run_id, tags={"phase": "skills"}) as run:
+        done = lambda: int(runs.read_state(self.ckpt).get("cycle_done", -1)) + 1  # noqa: E731
+        with (
+            resumable_at(self.run_dir, done, "cycle"),
+            mlflow_run(self.cfg, name, self.mlflow_run_id, tags={"phase": "skills"}) as run,
+        ):
             self.mlflow_run_id = run.info.run_id
-            bar = tqdm(
+            with tqdm(
                 total=cycles,
                 initial=self.next_cycle,
                 desc=name,
                 unit="cycle",
                 disable=not progress,
                 file=sys.stderr,
-            )
-            for cycle in range(self.next_cycle, cycles):
-                skill = self.sampler.choose()
-                self.practise(cycle, skill)
-                success = self.evaluate(cycle)
-                info = self.sampler.update(skill, success)
-                row = {"cycle": cycle, "skill": skill, **info}
-                row.update({f"success/{n}": float(s) for n, s in zip(SKILL_NAMES, success, strict=True)})
-                self.rows.append(row)
-                mlflow.log_metrics({k: float(v) for k, v in row.items() if k != "cycle"}, step=cycle)
-                self._checkpoint(cycle, skill)
-                bar.set_postfix_str(f"{SKILL_NAMES[skill]} mean success {success.mean():.2f}")
-                bar.update(1)
-            bar.close()
+            ) as bar:
+                for cycle in range(self.next_cycle, cycles):
+                    skill = self.sampler.choose()
+                    self.practise(cycle, skill)
+                    success = self.evaluate(cycle)
+                    info = self.sampler.update(skill, success)
+                    row = {"cycle": cycle, "skill": skill, **info}
+                    row.update({f"success/{n}": float(s) for n, s in zip(SKILL_NAMES, success, strict=True)})
+                    self.rows.append(row)
+                    mlflow.log_metrics({k: float(v) for k, v in row.items() if k != "cycle"}, step=cycle)
+                    self._checkpoint(cycle, skill)
+                    bar.set_postfix_str(f"{SKILL_NAMES[skill]} mean success {success.mean():.2f}")
+                    bar.update(1)
             summary = self.summary()
             mlflow.log_metrics({f"final/{k}/{n}": v for k in ("success", "exploration") for n, v in summary[k].items()})
             lib = self.save_library(summary)

@@ -1,0 +1,54 @@
+"""Interrupted runs: SIGINT exits 130 and SIGTERM 143 with one line saying where the run resumes, the MLflow run
+is KILLED, and the run started again ends exactly as an uninterrupted one."""
+
+import json
+import os
+import signal
+import subprocess
+import time
+
+import pytest
+
+from conftest import GIM_CLI
+
+
+@pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_signal_kills_the_run_cleanly_and_it_resumes_exactly(tmp_path, sig, code):
+    import mlflow
+
+    uri = f"sqlite:///{tmp_path}/mlflow.db"
+    env = dict(os.environ, MLFLOW_TRACKING_URI=uri)
+    args = [*GIM_CLI, "morl", "run", "method=im_morl", "protocol.train_episodes=12", f"runs_dir={tmp_path}"]
+    state = tmp_path / "morl" / "ts" / "stationary" / "im_morl" / "seed0" / "checkpoint" / "state.json"
+    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    deadline = time.time() + 240
+    while not (state.is_file() and json.loads(state.read_text()).get("blocks_done", 0) >= 2):
+        assert proc.poll() is None and time.time() < deadline, proc.stderr.read() if proc.poll() else "timeout"
+        time.sleep(0.2)
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == code
+    last = err.strip().splitlines()[-1]
+    assert last.startswith(f"gim: interrupted by {signal.Signals(sig).name}; ")
+    assert "resumes after block" in last and "when the same command runs again" in last
+    mlflow.set_tracking_uri(uri)
+    (run,) = mlflow.search_runs(experiment_names=["gim-morl"], output_format="list")
+    assert run.info.status == "KILLED"
+    # started again it finishes, under the same MLflow run, with the numbers of an uninterrupted run
+    out = subprocess.run(args, capture_output=True, text=True, env=env, timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert "resuming" in out.stderr
+    (run,) = mlflow.search_runs(experiment_names=["gim-morl"], output_format="list")
+    assert run.info.status == "FINISHED"
+    whole = tmp_path / "whole"
+    ref = subprocess.run(
+        [*args[:-1], f"runs_dir={whole}"],
+        capture_output=True,
+        text=True,
+        env=dict(env, MLFLOW_TRACKING_URI=f"sqlite:///{whole}.db"),
+        timeout=300,
+    )
+    assert ref.returncode == 0, ref.stderr
+    a = json.loads((state.parent.parent / "summary.json").read_text())
+    b = json.loads((whole / "morl" / "ts" / "stationary" / "im_morl" / "seed0" / "summary.json").read_text())
+    assert a["median_scalarised"] == b["median_scalarised"]
