@@ -263,6 +263,11 @@ class IMMORLConfig(RFPBMethodConfig):
     name: str = "im_morl"
 
 
+class HDDPGCritic(str, Enum):
+    continuous = "continuous"  # Q(s, a) of the actor's continuous output (Algorithm 2)
+    skills = "skills"  # Q(s, .) over the skills, max over skills in the TD target (the paper's TD error)
+
+
 class SkillOrder(str, Enum):
     paper = "paper"  # the skill line in the paper's table order
     behaviour = "behaviour"  # neighbours behave alike, idle skills dropped (gim.skills.check.behaviour_order)
@@ -276,6 +281,9 @@ class GIMMORLConfig(RFPBMethodConfig):
     skill_order: SkillOrder = SkillOrder.paper
     # HDDPG's OU noise sigma in bins of the skill line (a bin is 2 / n wide): 1 with 10 skills is sigma 0.2
     noise_bins: float = 1.0
+    # HDDPG's critic: Q(s, a) of the continuous skill value (Algorithm 2's target), or Q(s, .) over the skills
+    # with the max over skills in the target (the paper's TD error, eq. delta; gim.morl.hddpg.SkillCriticHDDPG)
+    critic: HDDPGCritic = HDDPGCritic.continuous
 
 
 class DriftDetector(str, Enum):

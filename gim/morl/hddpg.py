@@ -17,6 +17,10 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 from stable_baselines3 import DDPG
+from stable_baselines3.common.policies import ContinuousCritic
+from stable_baselines3.common.torch_layers import create_mlp
+from stable_baselines3.td3.policies import TD3Policy
+from torch import nn
 
 from gim.ddpg import ActsFromTheStart, LeanActing, LeanUpdate
 from gim.envs.wrappers import scalarise
@@ -137,3 +141,103 @@ class HDDPG(LeanUpdate, ActsFromTheStart, LeanActing, DDPG):
             super().__init__(policy, env, **kwargs)
         else:
             super().__init__(policy, env, gamma=self.step_gamma**self.skill_steps, **kwargs)
+
+
+def skill_index(actions, n_skills: int):
+    """:func:`decode_skill` on a batch of actions (a torch tensor of shape (batch, 1)): the bins' indices."""
+    import torch as th
+
+    v = th.clamp(actions, -1.0, 1.0)
+    return th.clamp(th.floor((v + 1.0) / 2.0 * n_skills), max=n_skills - 1).long()
+
+
+class SkillCritic(ContinuousCritic):
+    """``Q(s, .)`` over the skills of the line: one network, one output per skill.  ``forward(obs, actions)``
+    returns the output of the skill each action decodes to (SB3's critic interface); :meth:`q_all` all of
+    them, for the paper's TD target ``r + gamma max_eta' Q(s', eta')``."""
+
+    def __init__(self, *args, n_skills: int = 10, **kwargs) -> None:
+        kwargs["n_critics"] = 1
+        super().__init__(*args, **kwargs)
+        self.n_skills = int(n_skills)
+        activation = kwargs.get("activation_fn", nn.ReLU)
+        net = nn.Sequential(*create_mlp(kwargs["features_dim"], self.n_skills, kwargs["net_arch"], activation))
+        self.qf0 = net
+        self.q_networks = [net]
+
+    def q_all(self, obs):
+        import torch as th
+
+        with th.set_grad_enabled(not self.share_features_extractor):
+            features = self.extract_features(obs, self.features_extractor)
+        return self.qf0(features)
+
+    def forward(self, obs, actions):
+        return (self.q_all(obs).gather(1, skill_index(actions, self.n_skills)),)
+
+
+class SkillPolicy(TD3Policy):
+    """SB3's TD3 policy with the :class:`SkillCritic`."""
+
+    def __init__(self, *args, n_skills: int = 10, **kwargs) -> None:
+        self.n_skills = int(n_skills)
+        super().__init__(*args, **kwargs)
+
+    def make_critic(self, features_extractor=None) -> SkillCritic:
+        kwargs = self._update_features_extractor(self.critic_kwargs, features_extractor)
+        return SkillCritic(**kwargs, n_skills=self.n_skills).to(self.device)
+
+
+class SkillCriticHDDPG(HDDPG):
+    """HDDPG with a critic over the skills (``method.critic=skills``): the project's reading of the paper's TD
+    error, ``delta = r + gamma max_eta' Q(s', eta') - Q(s, eta)``, a max over the skills.
+
+    The critic learns ``Q(s, eta)`` for the skill ``eta`` the noisy action decoded to, with that max in its
+    target; the actor learns to pick the critic's best skill (a regression of ``mu(s)`` onto the centre of the
+    best skill's interval of the line), so its tanh output stays inside the line and never saturates.  Acting
+    is HDDPG's: ``mu(s)`` plus OU noise, decoded.  Everything else (replay, targets' soft update, the semi-MDP
+    discount) is HDDPG's.
+    """
+
+    policy_aliases = {"MlpPolicy": SkillPolicy}
+
+    def __init__(self, policy, env, *args, **kwargs) -> None:
+        if kwargs.get("skill_library") is not None:
+            n = len(kwargs["skill_library"].names)
+        elif hasattr(env, "get_attr"):  # a vector env around a SkillExecution
+            n = len(env.get_attr("line")[0])
+        else:
+            n = len(env.get_wrapper_attr("line"))
+        kwargs["policy_kwargs"] = dict(kwargs.get("policy_kwargs") or {}, n_skills=n)
+        super().__init__(policy, env, *args, **kwargs)
+
+    def train(self, gradient_steps: int, batch_size: int = 100) -> None:
+        import torch as th
+        import torch.nn.functional as F
+
+        from gim.ddpg import soft_update, target_pairs
+
+        self.policy.set_training_mode(True)
+        self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
+        pairs = target_pairs(self.policy)
+        n = self.critic.n_skills
+        for _ in range(gradient_steps):
+            self._n_updates += 1
+            d = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
+            discounts = d.discounts if d.discounts is not None else self.gamma
+            with th.no_grad():
+                next_q = self.critic_target.q_all(d.next_observations).max(dim=1, keepdim=True).values
+                target = d.rewards + (1 - d.dones) * discounts * next_q
+            q = self.critic.q_all(d.observations)
+            critic_loss = F.mse_loss(q.gather(1, skill_index(d.actions, n)), target)
+            self.critic.optimizer.zero_grad()
+            critic_loss.backward()
+            self.critic.optimizer.step()
+            with th.no_grad():
+                best = self.critic.q_all(d.observations).argmax(dim=1, keepdim=True).float()
+                centre = -1.0 + (2.0 * best + 1.0) / n
+            actor_loss = F.mse_loss(self.actor(d.observations), centre)
+            self.actor.optimizer.zero_grad()
+            actor_loss.backward()
+            self.actor.optimizer.step()
+            soft_update(pairs, self.tau)

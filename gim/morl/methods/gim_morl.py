@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from gim.morl.hddpg import HDDPG, SkillExecution, pre_tanh_abs_mean
+from gim.morl.hddpg import HDDPG, SkillCriticHDDPG, SkillExecution, pre_tanh_abs_mean
 from gim.morl.methods.im_morl import IMMORL
 
 
@@ -48,7 +48,9 @@ class GIMMORL(IMMORL):
         return OmegaConf.merge(self.cfg.method.ddpg, {"ou_sigma": sigma})
 
     def optimiser_class(self):
-        return HDDPG, {"skill_steps": int(self.cfg.method.skill_steps)}
+        critic = str(getattr(self.cfg.method.critic, "value", self.cfg.method.critic))
+        cls = SkillCriticHDDPG if critic == "skills" else HDDPG
+        return cls, {"skill_steps": int(self.cfg.method.skill_steps)}
 
     def train_block(self, block, episodes):
         self.env.phase = "train"
