@@ -8,16 +8,19 @@ import time
 
 import gymnasium as gym
 import numpy as np
+import pandas as pd
 import pytest
 import torch
 
 from gim.config import PAPER_TEST_PREFERENCES, compose
+from gim.envs import make_env
 from gim.errors import UserError
 from gim.morl.explorer import PreferenceExplorer, candidate_preferences
 from gim.morl.hddpg import HDDPG, SkillExecution, decode_skill
 from gim.morl.methods.base import EpisodeRecorder
 from gim.morl.protocol import preference_schedule, run_protocol
 from gim.morl.rfpb import PolicyStore, Steppingstone, bootstrap, fuzzy_membership, memberships, robustness
+from gim.skills.rewards import SKILL_NAMES
 
 from conftest import GIM_CLI, constant_library, run_sweep
 
@@ -376,3 +379,48 @@ def test_phase_2_learners_act_with_their_policy_before_learning_starts():
     np.testing.assert_allclose(stored, own, atol=1e-6)
     stored, own = actions(DDPG)  # SB3's warm-up: uniform random actions
     assert not np.allclose(stored, own, atol=1e-3)
+
+
+def test_the_skill_critic_learns_the_best_skill_and_the_actor_follows_it(tmp_path):
+    """HDDPG with a critic over the skills: the TD target's max over skills, the actor regressed onto the best."""
+    import torch
+
+    from gim.ddpg import quiet_logger
+    from gim.morl.hddpg import SkillCriticHDDPG, SkillExecution, decode_skill, skill_index
+
+    lib = constant_library(tmp_path)
+    env = SkillExecution(make_env(compose(["scenario=ts"])), lib, np.array([0.5, 0.5]), 5, 0.99)
+    model = SkillCriticHDDPG(
+        "MlpPolicy", env, policy_kwargs={"net_arch": [32]}, learning_starts=0, batch_size=32, seed=0, device="cpu"
+    )
+    model.set_logger(quiet_logger())
+    assert model.critic.n_skills == 10 and model.critic.q_all(torch.zeros(2, 144)).shape == (2, 10)
+    a = torch.tensor([[-1.0], [-0.85], [0.05], [1.0]])
+    assert skill_index(a, 10).flatten().tolist() == [decode_skill(float(v), 10) for v in a.flatten()]
+    # one-step episodes from one state: skill 3 pays 1, every other skill 0
+    obs = np.zeros(144, dtype=np.float32)
+    rng = np.random.default_rng(0)
+    for _ in range(400):
+        act = rng.uniform(-1, 1, size=1).astype(np.float32)
+        r = 1.0 if decode_skill(float(act[0]), 10) == 3 else 0.0
+        model.replay_buffer.add(obs, obs, act, np.array([r]), np.array([True]), [{}])
+    model.train(gradient_steps=400, batch_size=32)
+    q = model.critic.q_all(torch.as_tensor(obs).unsqueeze(0))[0].detach().numpy()
+    assert int(np.argmax(q)) == 3 and q[3] == pytest.approx(1.0, abs=0.15)
+    chosen = model.actor(torch.as_tensor(obs).unsqueeze(0)).item()
+    assert decode_skill(chosen, 10) == 3 and abs(chosen) < 0.95  # inside the line: the tanh is not saturated
+    env.close()
+
+
+def test_gim_morl_counts_its_skill_choices_on_its_skill_line(tmp_path, monkeypatch):
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path}/mlflow.db")
+    constant_library(tmp_path)
+    cfg = compose(["method=gim_morl", "method.critic=skills", f"skills={tmp_path / 'lib'}", f"runs_dir={tmp_path}"])
+    summary = run_protocol(cfg, progress=False)
+    folder = tmp_path / "morl" / "ts" / "stationary" / "gim_morl" / "seed0"
+    choices = json.loads((folder / "skill_choices.json").read_text())
+    assert choices["line"] == list(SKILL_NAMES)
+    df = pd.read_csv(folder / "episodes.csv")
+    for phase in ("train", "test"):  # a decision per skill of 5 control steps, the last one maybe shorter
+        assert sum(choices[phase].values()) == sum(-(-n // 5) for n in df[df.phase == phase].length)
+    assert 0 <= summary["method_metrics"]["hddpg_pre_tanh_abs_mean"] < 3
