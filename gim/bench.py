@@ -121,21 +121,57 @@ def bench_skills(overrides: list[str], episodes: int = 4) -> dict:
     }
 
 
+def throwaway_library(cfg, folder):
+    """A skill library of the right shapes (seeded random actors) in ``folder``: enough to time a learner that
+    uses skills on a fresh clone, where no phase 1 has run.  Not kept."""
+    import gymnasium as gym
+    import torch
+
+    from gim.envs import make_env
+    from gim.skills.library import SkillLibrary, actor_network
+    from gim.skills.rewards import SKILL_NAMES
+
+    env = make_env(compose(["scenario=arena"]))
+    obs, act = env.observation_space, env.action_space
+    env.close()
+    torch.manual_seed(0)
+    arch = list(cfg.skill_learning.ddpg.net_arch)
+    actors = {n: actor_network(obs.shape[0], act.shape[0], arch) for n in SKILL_NAMES}
+    box = gym.spaces.Box(0, 1, obs.shape)
+    return SkillLibrary.save(folder, actors, box, gym.spaces.Box(-1, 1, act.shape), arch, {}, {})
+
+
+def _library_for_timing(cfg, folder):
+    """The newest library under ``runs_dir``, or a throwaway one of the same shapes (timing only)."""
+    from gim.errors import UserError
+    from gim.morl.protocol import resolve_library
+    from gim.skills.library import SkillLibrary
+
+    try:
+        return resolve_library(cfg)
+    except UserError:
+        return SkillLibrary.load(throwaway_library(cfg, folder))
+
+
 def bench_morl(overrides: list[str], blocks: int = 2, names: tuple[str, ...] = ("gim_morl", "im_morl")) -> dict:
-    """Training throughput (env steps/s, updates included) of phase-2 learners on TS."""
+    """Training throughput (env steps/s, updates included) of phase-2 learners on TS (GIM-MORL with the newest
+    library, or a throwaway one of the same shapes on a fresh clone)."""
+    import tempfile
+    from pathlib import Path
+
     import torch
 
     from gim.envs import make_env
     from gim.morl.methods import method_class
-    from gim.morl.protocol import resolve_library
 
     torch.set_num_threads(1)
     torch.set_flush_denormal(True)
     out = {}
+    tmp = tempfile.TemporaryDirectory(prefix="gim-bench-")
     for name in names:
         cfg = compose([*overrides, f"method={name}", "scenario=ts", "protocol.episodes_per_preference=2"])
         env = make_env(cfg)
-        library = resolve_library(cfg) if name == "gim_morl" else None
+        library = _library_for_timing(cfg, Path(tmp.name) / "library") if name == "gim_morl" else None
         method = method_class(name)(cfg, env, 0, library)
         method.train_block(0, 2)  # warm-up
         start = time.perf_counter()
@@ -145,6 +181,7 @@ def bench_morl(overrides: list[str], blocks: int = 2, names: tuple[str, ...] = (
             n += sum(r.length for r in records)
         out[f"{name}_steps_per_s"] = round(n / (time.perf_counter() - start), 1)
         method.close()
+    tmp.cleanup()
     if "gim_morl" in names and "im_morl" in names:
         out["gim_over_im"] = round(out["gim_morl_steps_per_s"] / out["im_morl_steps_per_s"], 2)
     return out
@@ -169,6 +206,59 @@ def _filled(model, transitions: int, n_objectives: int = 0, seed: int = 0):
             o, o, rng.uniform(-1, 1, (1, act_dim)), np.array([rng.normal()]), np.array([False]), info
         )
     return model
+
+
+def update_gemms(batch: int, obs: int, act: int, hidden: list[int]) -> list[tuple[tuple[int, int], tuple[int, int]]]:
+    """The matrix products of one DDPG update (critic step, then actor step), forward and backward, as
+    ``((m, k), (k, n))`` shapes: what the update cannot do without.
+
+    Critic step: the target actor and target critic forward on the next observations, the critic forward, its
+    backward (weight gradients of every layer, input gradients of all but the first).  Actor step: the actor
+    and the critic forward, the critic's input gradients back to the action (its weights frozen), the actor's
+    weight and input gradients (not the first layer's input).
+    """
+
+    def forward(x: int, sizes: list[int]):
+        dims = [x, *sizes]
+        return [((batch, a), (a, b)) for a, b in zip(dims[:-1], dims[1:], strict=True)]
+
+    def backward(x: int, sizes: list[int], weights: bool, first_input: bool):
+        dims = [x, *sizes]
+        out = []
+        for i, (a, b) in enumerate(zip(dims[:-1], dims[1:], strict=True)):
+            if weights:
+                out.append(((a, batch), (batch, b)))  # dW = X^T dY
+            if i > 0 or first_input:
+                out.append(((batch, b), (b, a)))  # dX = dY W^T
+        return out
+
+    actor, critic = [*hidden, act], [*hidden, 1]
+    g = forward(obs, actor) + forward(obs + act, critic)  # target actor, target critic (next observations)
+    g += forward(obs + act, critic) + backward(obs + act, critic, weights=True, first_input=False)
+    g += forward(obs, actor) + forward(obs + act, critic)  # the actor step's forward passes
+    g += backward(obs + act, critic, weights=False, first_input=True)  # back to the action
+    g += backward(obs, actor, weights=True, first_input=False)
+    return g
+
+
+def gemm_floor_ms(shapes, device: str = "cpu", repeats: int = 200) -> float:
+    """Milliseconds for the products ``shapes`` alone (``torch.mm`` on preallocated operands)."""
+    import torch
+
+    ops = [(torch.rand(*a, device=device), torch.rand(*b, device=device)) for a, b in shapes]
+    outs = [torch.empty(a[0], b[1], device=device) for a, b in shapes]
+    for _ in range(10):
+        for (x, w), o in zip(ops, outs, strict=True):
+            torch.mm(x, w, out=o)
+    if device == "cuda":
+        torch.cuda.synchronize()
+    start = time.perf_counter()
+    for _ in range(repeats):
+        for (x, w), o in zip(ops, outs, strict=True):
+            torch.mm(x, w, out=o)
+    if device == "cuda":
+        torch.cuda.synchronize()
+    return (time.perf_counter() - start) / repeats * 1e3
 
 
 def bench_update(overrides: list[str], updates: int = 200) -> dict:
@@ -208,18 +298,22 @@ def bench_update(overrides: list[str], updates: int = 200) -> dict:
     for m in (plain, ours, tlo):
         m.set_logger(quiet_logger())
     torch.set_flush_denormal(False)
-    rows = {"sb3_default_ms": [], "ours_ms": [], "tlo_ms": []}
-    for _ in range(3):  # interleaved repeats: the machine's load changes under all three alike
+    rows = {"sb3_default_ms": [], "ours_ms": [], "tlo_ms": [], "gemm_floor_ms": []}
+    shapes = update_gemms(int(d.batch_size), 144, 4, list(d.net_arch))
+    for _ in range(3):  # interleaved repeats: the machine's load changes under all four alike
         torch.set_flush_denormal(False)
         rows["sb3_default_ms"].append(_update_ms(plain, updates))
         torch.set_flush_denormal(True)
         rows["ours_ms"].append(_update_ms(ours, updates))
         rows["tlo_ms"].append(_update_ms(tlo, updates))
+        rows["gemm_floor_ms"].append(gemm_floor_ms(shapes, dev, updates))
     med = {k: float(np.median(v)) for k, v in rows.items()}
     return {
         "device": dev,
         **{k: round(v, 3) for k, v in med.items()},
+        "gemms_per_update": len(shapes),
         "ours_speedup_over_sb3_default": round(med["sb3_default_ms"] / med["ours_ms"], 3),
+        "ours_over_gemm_floor": round(med["ours_ms"] / med["gemm_floor_ms"], 3),
         "tlo_over_scalar": round(med["tlo_ms"] / med["ours_ms"], 3),
     }
 
@@ -230,9 +324,9 @@ def bench_price(overrides: list[str], budgets: tuple[str, ...] = ("default", "pa
     Costs (seconds per control step, one thread, this machine): phase 1's practice step (a DDPG update each)
     and evaluation step (env + actor); phase 2's training step of each learner at the budget's update rate;
     the floors' step.  Counts: phase 1 ``cycles x (episodes_per_cycle + 10 skills x eval_episodes) x 150``
-    per run, 2 samplers x seeds runs; phase 2 ``(train_episodes + bookkeeping + 10 x test_episodes) x 150``
-    per run, per method x 3 scenarios x 2 groups x seeds.  Wall-clock hours on ``cores`` cores assume perfect
-    packing (one job per core).
+    per run, 2 samplers x seeds runs; phase 2 ``(train_episodes + 10 x test_episodes) x 150`` per run (an
+    upper bound: TS episodes end at a treasure), per method x 3 scenarios x 2 groups x seeds.  Wall-clock
+    hours on ``cores`` cores assume perfect packing (one job per core).
     """
     from gim.envs import make_env
     from gim.morl.methods import methods as registered
@@ -254,17 +348,14 @@ def bench_price(overrides: list[str], budgets: tuple[str, ...] = ("default", "pa
         per_run_1 += int(sl.cycles) * 10 * int(sl.eval_episodes) * steps_ep * eval_s
         phase1_h = 2 * seeds * per_run_1 / 3600
         speeds = bench_morl([*overrides, f"budget={budget}"], names=("gim_morl", "im_morl", "ols", "tlo"))
-        blocks = -(-int(p.train_episodes) // int(p.episodes_per_preference))
         phase2_h = 0.0
         per_method = {}
         for m in [m for m in registered() if m in registered("paper") or m in registered("floor")]:
             learn_steps = (int(p.train_episodes) + 10 * int(p.test_episodes)) * steps_ep
             if m in ("random_skills", "random_actions"):
                 secs = 10 * int(p.test_episodes) * steps_ep * env_s * 1.15
-            else:
+            else:  # OLS's and TLO's value estimates are part of their blocks: priced as learning steps (a bound)
                 secs = learn_steps / speeds[f"{m}_steps_per_s"]
-                if m in ("ols", "tlo"):
-                    secs += blocks * int(p.eval_episodes) * steps_ep * eval_s
             hours = 3 * 2 * seeds * secs / 3600
             per_method[m] = round(hours, 2)
             phase2_h += hours

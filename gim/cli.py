@@ -454,11 +454,8 @@ def bench_all(ctx: typer.Context) -> None:
             "skills": skills_run([]),
             "startup": startup_run([]),
         }
-        try:
-            result["morl"] = morl_run([])
-            result["price"] = price_run([])
-        except UserError as exc:
-            result["morl"] = {"skipped": str(exc)}
+        result["morl"] = morl_run([])  # with a throwaway library on a fresh clone
+        result["price"] = price_run([])
         typer.echo(json.dumps(result, indent=2))
 
 

@@ -221,3 +221,14 @@ def test_the_lean_vector_env_steps_as_sb3s_through_termination_and_truncation():
     assert np.array_equal(*[v.reset() for v in pair])
     steps(5)
     assert ends == {"terminated": 1, "truncated": 2}, ends
+
+
+def test_the_update_floor_counts_every_product_of_a_ddpg_update():
+    from gim.bench import update_gemms
+
+    g = update_gemms(64, 144, 4, [400, 300])
+    # forward passes: target actor 3, target critic 3, critic 3, actor 3, critic 3; backward: critic 3 weight +
+    # 2 input products, critic 3 input products to the action, actor 3 weight + 2 input products
+    assert len(g) == 15 + 5 + 3 + 5
+    assert ((64, 148), (148, 400)) in g and ((148, 64), (64, 400)) in g and ((64, 400), (400, 148)) in g
+    assert all(a[1] == b[0] for a, b in g)  # every product is well-formed
