@@ -83,3 +83,19 @@ def test_five_pairs_can_never_be_significant():
     # six pairs, but one difference is 0: it is dropped, and five non-zero pairs cannot reach 0.05 either
     r = paired_wilcoxon({s: 1.0 + s for s in range(6)}, {0: 1.0, 1: 0.0, 2: 0.0, 3: 0.0, 4: 0.0, 5: 0.0})
     assert r["n_pairs"] == 6 and r["n_nonzero"] == 5 and r["min_p"] == pytest.approx(0.0625)
+
+
+def test_the_noise_study_resamples_test_episodes_per_preference():
+    import pandas as pd
+
+    from gim.evaluation.noise import resampled_sums
+
+    # two preferences: one always -10; in the other 3 of 10 episodes miss the treasure (-150), 7 reach it (-20)
+    rows = [{"block": 0, "scalarised": -10.0}] * 4 + [{"block": 1, "scalarised": -150.0}] * 3
+    rows += [{"block": 1, "scalarised": -20.0}] * 7
+    test = pd.DataFrame(rows)
+    one = resampled_sums(test, 1, draws=4000)
+    assert set(np.unique(one)) == {-160.0, -30.0}  # k = 1: one episode decides the whole preference
+    assert abs(np.mean(one == -160.0) - 0.3) < 0.03
+    many = resampled_sums(test, 21, draws=4000)  # an odd k: the median is one of the two values
+    assert np.mean(many == -160.0) < 0.05 and many.std() < one.std() / 2
