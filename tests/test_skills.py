@@ -36,7 +36,8 @@ CCW, CW = {"yaw_rate": 0.1}, {"yaw_rate": -0.1}
 def test_equal_forces_both_forward_and_moving():
     s = x(0.5, 0.5, 1, 1, rpm=0.5, **FWD)
     assert R.move_forward(s) == 1.0 and R.turn_right(s) == 0.0 and R.turn_left(s) == 0.0
-    assert R.move_backward(s) == 0.0 and R.quick_forward(s) == 0.5
+    assert R.move_backward(s) == 0.0 and R.quick_forward(s) == 0.0  # not faster than a plain move
+    assert R.quick_forward(x(0.9, 0.9, 1, 1, rpm=0.9, **FWD)) == 0.9
 
 
 def test_zero_force_is_not_movement():
@@ -60,14 +61,17 @@ def test_a_quick_skill_is_faster_than_its_plain_one():
     assert R.move_forward(x(0.6, 0.6, 1, 1, rpm=0.6, **FWD)) == 1.0
     spin = x(0.2, 1.0, 1, 1, rpm=0.7, **CCW)
     assert R.turn_right(spin) == 0.0 and R.quick_turn_right(spin) == 0.7
+    pivot = x(0.0, 1.0, 1, 1, rpm=0.5, **CCW)  # one wheel still: a plain turn, not a quick one
+    assert R.turn_right(pivot) == 1.0 and R.quick_turn_right(pivot) == 0.0
+    assert R.quick_forward(x(0.5, 0.5, 1, 1, rpm=0.5, **FWD)) == 0.0
 
 
 def test_turns_follow_the_table_as_written_and_must_turn():
     more_right = x(0.2, 0.9, 1, 1, rpm=0.4, **CCW)  # more force on the right wheel turns counter-clockwise
     assert R.turn_right(more_right) == 1.0 and R.turn_left(more_right) == 0.0
-    assert R.quick_turn_right(more_right) == 0.4 and R.quick_turn_left(more_right) == 0.0
+    assert R.quick_turn_right(x(0.5, 1.0, 1, 1, rpm=0.75, **CCW)) == 0.75 and R.quick_turn_left(more_right) == 0.0
     more_left = x(0.9, 0.2, 1, 1, rpm=0.3, **CW)
-    assert R.turn_left(more_left) == 1.0 and R.quick_turn_left(more_left) == 0.3
+    assert R.turn_left(more_left) == 1.0 and R.quick_turn_left(x(1.0, 0.5, 1, 1, rpm=0.7, **CW)) == 0.7
     assert R.turn_right(x(0.2, 0.9, 1, -1, **CCW)) == 0.0  # directions must both be forward
     # nearly equal forces drive nearly straight: the rpm reward no longer pays for it
     straight = x(0.95, 1.0, 1, 1, rpm=0.97, yaw_rate=0.03)
@@ -76,11 +80,11 @@ def test_turns_follow_the_table_as_written_and_must_turn():
 
 def test_backward_skills():
     s = x(0.4, 0.45, -1, -1, rpm=0.25, **BACK)
-    assert R.move_backward(s) == 1.0 and R.quick_backward(s) == 0.25 and R.move_forward(s) == 0.0
+    assert R.move_backward(s) == 1.0 and R.quick_backward(s) == 0.0 and R.move_forward(s) == 0.0
 
 
 def test_rpm_skills_scale_with_rpm():
-    for rpm in (0.3, 1.0):
+    for rpm in (0.65, 1.0):
         assert R.quick_forward(x(1, 1, 1, 1, rpm=rpm, **FWD)) == rpm
         assert R.quick_backward(x(1, 1, -1, -1, rpm=rpm, **BACK)) == rpm
 

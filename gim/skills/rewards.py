@@ -16,7 +16,8 @@ straight).  The project's precise definitions (README, "The skills"):
   its direction, a turn that force and a yaw change of at least ``YAW_MIN``
   per step of its sign;
 * a quick skill is faster than its plain one: a plain skill's mean wheel
-  speed is at most ``RPM_PLAIN_MAX``, a quick skill's reward is the rpm;
+  speed is at most ``RPM_PLAIN_MAX``, a quick skill's reward is the rpm once
+  it is above ``RPM_PLAIN_MAX`` (0 below);
 * bounce back gives -1 at a step where a proximity sensor reads under ``tau``
   (0.3 m) or the nearest obstacle is not yet ``BOUNCE_GAIN`` farther than at
   the episode's start: it must move away from the obstacle;
@@ -111,20 +112,25 @@ def turn_left(x: SkillInput) -> float:
     return 1.0 if x.force_right < x.force_left and both(x, +1) and turning(x, -1) and plain(x) else 0.0
 
 
+def quick(x: SkillInput) -> bool:
+    """Faster than any plain skill may be: a mean wheel speed above ``RPM_PLAIN_MAX``."""
+    return x.rpm > RPM_PLAIN_MAX + 1e-12
+
+
 def quick_forward(x: SkillInput) -> float:
-    return x.rpm if forces_equal(x) and both(x, +1) and moving(x, +1) else 0.0
+    return x.rpm if forces_equal(x) and both(x, +1) and moving(x, +1) and quick(x) else 0.0
 
 
 def quick_backward(x: SkillInput) -> float:
-    return x.rpm if forces_equal(x) and both(x, -1) and moving(x, -1) else 0.0
+    return x.rpm if forces_equal(x) and both(x, -1) and moving(x, -1) and quick(x) else 0.0
 
 
 def quick_turn_right(x: SkillInput) -> float:
-    return x.rpm if x.force_right > x.force_left and both(x, +1) and turning(x, +1) else 0.0
+    return x.rpm if x.force_right > x.force_left and both(x, +1) and turning(x, +1) and quick(x) else 0.0
 
 
 def quick_turn_left(x: SkillInput) -> float:
-    return x.rpm if x.force_right < x.force_left and both(x, +1) and turning(x, -1) else 0.0
+    return x.rpm if x.force_right < x.force_left and both(x, +1) and turning(x, -1) and quick(x) else 0.0
 
 
 def bounce_back(x: SkillInput, tau: float = TAU) -> float:
