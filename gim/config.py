@@ -279,8 +279,8 @@ class GIMMORLConfig(RFPBMethodConfig):
     skill_steps: int = 5  # control steps per chosen skill
     # the order of the skills along HDDPG's one continuous action (the project's choice; the paper's is silent)
     skill_order: SkillOrder = SkillOrder.paper
-    # HDDPG's OU noise sigma in bins of the skill line (a bin is 2 / n wide): 1 with 10 skills is sigma 0.2
-    noise_bins: float = 1.0
+    # HDDPG's OU noise: its stationary standard deviation in intervals of the skill line (one is 2 / n wide)
+    noise_bins: float = 0.5
     # HDDPG's critic: Q(s, a) of the continuous skill value (Algorithm 2's target), or Q(s, .) over the skills
     # with the max over skills in the target (the paper's TD error, eq. delta; gim.morl.hddpg.SkillCriticHDDPG)
     critic: HDDPGCritic = HDDPGCritic.continuous

@@ -11,13 +11,21 @@ from gim.morl.hddpg import HDDPG, SkillCriticHDDPG, SkillExecution, pre_tanh_abs
 from gim.morl.methods.im_morl import IMMORL
 
 
+def ou_sigma_for_bins(bins: float, n_skills: int, d) -> float:
+    """The OU sigma whose stationary standard deviation is ``bins`` intervals of a line of ``n_skills`` skills
+    (an interval is ``2 / n`` wide).  The discrete OU step ``x' = x - theta x dt + sigma sqrt(dt) N`` has the
+    stationary variance ``sigma^2 dt / (2 theta dt - (theta dt)^2)``."""
+    theta_dt = float(d.ou_theta) * float(d.ou_dt)
+    return bins * (2.0 / n_skills) * float(np.sqrt((2 * theta_dt - theta_dt**2) / float(d.ou_dt)))
+
+
 class GIMMORL(IMMORL):
     """Explorer + RFPB + HDDPG: the policies choose skills, the skills drive the wheels.
 
     The skill line (``method.skill_order``): the table's order, or ``behaviour`` (the library's behaviour check,
     :func:`gim.skills.check.behaviour_order`: neighbours behave alike, idle skills dropped).  HDDPG's OU noise
-    is ``method.noise_bins`` bins of that line wide.  Every skill choice is counted per phase
-    (``skill_choices.json``), and the finished run reports its actor's mean |pre-tanh| output.
+    has a stationary standard deviation of ``method.noise_bins`` intervals of that line.  Every skill choice is
+    counted per phase (``skill_choices.json``), and the finished run reports its actor's mean |pre-tanh|.
     """
 
     name = "gim_morl"
@@ -44,8 +52,8 @@ class GIMMORL(IMMORL):
     def ddpg_config(self):
         from omegaconf import OmegaConf
 
-        sigma = float(self.cfg.method.noise_bins) * 2.0 / len(self.line)
-        return OmegaConf.merge(self.cfg.method.ddpg, {"ou_sigma": sigma})
+        d = self.cfg.method.ddpg
+        return OmegaConf.merge(d, {"ou_sigma": ou_sigma_for_bins(float(self.cfg.method.noise_bins), len(self.line), d)})
 
     def optimiser_class(self):
         critic = str(getattr(self.cfg.method.critic, "value", self.cfg.method.critic))
