@@ -135,6 +135,8 @@ def test_one_rule_for_all_names_every_rule_that_differs_from_the_paper():
         "updates_per_control_step": 1.0,
         "test_learning": TEST_LEARNING[True],
         "blocks_between_moves": 4.0,
+        "hddpg_critic": str(compose(["budget=default"]).method.critic.value),
+        "skill_order": str(compose(["budget=default"]).method.skill_order.value),
     }
     # the paper budget differs only in online test learning for every method, which is the project's rule
     paper = rules_of(compose(["budget=paper"]))

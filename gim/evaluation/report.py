@@ -44,6 +44,7 @@ from gim.evaluation.records import (
     scenario_label,
 )
 from gim.evaluation.rules import RULES_VERSION, older_rules, rule_differences
+from gim.evaluation.skill_tables import check_table, choice_table
 from gim.morl.methods import label as _label
 from gim.morl.methods import methods as registered
 from gim.skills.rewards import SKILL_NAMES
@@ -427,6 +428,7 @@ def build_report(
     md += [""]
     md += interaction_section(records.morl, LABEL)
     md += _phase1(records.skills, records.skill_curves, figs, missing)
+    md += check_table(runs)
     claims += phase1_claims(records.skills)
 
     md += ["## Phase 2: policy coverage sets", ""]
@@ -482,6 +484,7 @@ def build_report(
         lines, clips = scenario_clips(runs, [s for s in report_scenarios(df) if s in ours])
         md += lines
         figs.update(clips)
+        md += choice_table(runs, LABEL)
         md += _floor_table(learnt, df, floors)
         claims += phase2_claims(df, stats, learnt, paper, LABEL)
         claims += floor_checks(learnt, LABEL)

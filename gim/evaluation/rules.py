@@ -42,6 +42,12 @@ PAPER_RULES: dict[str, tuple[Any, str]] = {
         4.0,
         "in the non-stationary group objects move every {value} training blocks (paper: 100 / 25 = 4)",
     ),
+    "hddpg_critic": (
+        "continuous",
+        "GIM-MORL's HDDPG critic: {value} (Algorithm 2: Q of the actor's continuous output; 'skills' is the paper's "
+        "TD error with the max over skills)",
+    ),
+    "skill_order": ("paper", "GIM-MORL's skill line: {value} order (the paper's table order: 'paper')"),
     # recorded by runs under rules version 1 only (kept so that such runs are described as what they were)
     "atomic_train_freq": (
         1,
@@ -78,6 +84,11 @@ def rules_of(cfg) -> dict[str, Any]:
         "updates_per_control_step": updates_per_control_step(cfg),
         "test_learning": TEST_LEARNING[bool(cfg.protocol.test_learning)],
         "blocks_between_moves": float(cfg.env.nonstationary.every_episodes) / int(cfg.protocol.episodes_per_preference),
+        **{
+            rule: str(getattr(cfg.method[key], "value", cfg.method[key]))
+            for rule, key in (("hddpg_critic", "critic"), ("skill_order", "skill_order"))
+            if key in cfg.method
+        },
     }
 
 
