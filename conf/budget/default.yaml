@@ -13,6 +13,6 @@ skill_learning:
     buffer_size: 30000
 protocol:
   train_episodes: 240    # IM-MORL's share of treasure-reaching episodes on TS rose over 240 episodes (40 were too few)
-  test_episodes: 5       # a median of 5 episodes per test preference (of 2 it is a mean)
+  test_episodes: 10      # per test preference: the noise study (docs/results.md) asks for at least 10
   episodes_per_preference: 10   # 24 blocks: at least twice the explorer's 11 candidates, every TLO threshold trained
-  eval_episodes: 2
+  eval_episodes: 2       # OLS's and TLO's value estimates: the last 2 of each 10-episode training block
