@@ -52,3 +52,26 @@ def test_a_signal_kills_the_run_cleanly_and_it_resumes_exactly(tmp_path, sig, co
     a = json.loads((state.parent.parent / "summary.json").read_text())
     b = json.loads((whole / "morl" / "ts" / "stationary" / "im_morl" / "seed0" / "summary.json").read_text())
     assert a["median_scalarised"] == b["median_scalarised"]
+
+
+def test_a_second_writer_on_the_same_run_folder_is_refused_with_the_holders_pid(tmp_path):
+    uri = f"sqlite:///{tmp_path}/mlflow.db"
+    env = dict(os.environ, MLFLOW_TRACKING_URI=uri)
+    args = [*GIM_CLI, "morl", "run", "method=im_morl", "protocol.train_episodes=12", f"runs_dir={tmp_path}"]
+    state = tmp_path / "morl" / "ts" / "stationary" / "im_morl" / "seed0" / "checkpoint" / "state.json"
+    first = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    deadline = time.time() + 240
+    while not state.is_file():
+        assert first.poll() is None and time.time() < deadline
+        time.sleep(0.2)
+    second = subprocess.run(args, capture_output=True, text=True, env=env, timeout=120)
+    assert second.returncode == 2
+    assert second.stderr.strip().splitlines() == [
+        f"gim: error: {state.parent.parent} is being written by process {first.pid}; wait for it to finish or "
+        "stop it first"
+    ]
+    first.kill()  # SIGKILL: no handler runs, the kernel drops the lock with the process
+    first.wait()
+    third = subprocess.run(args, capture_output=True, text=True, env=env, timeout=300)
+    assert third.returncode == 0, third.stderr  # the stale lock file is taken over, the run resumes
+    assert "resuming" in third.stderr

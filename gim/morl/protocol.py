@@ -154,16 +154,28 @@ def validate(cfg: DictConfig):
 
 
 def run_protocol(cfg: DictConfig, progress: bool = True) -> dict:
-    """``gim morl run``: one method on one scenario and group for one seed (resumable)."""
-    import mlflow
-    from tqdm.auto import tqdm
-
+    """``gim morl run``: one method on one scenario and group for one seed (resumable; one writer per run
+    folder: a second process on the same folder is refused with one line)."""
     from gim.ddpg import configure_torch
-    from gim.tracking import mlflow_run, resumable_at
 
     runs.check_writable(cfg.runs_dir)
     configure_torch(cfg.compute)
-    cls, env, library = validate(cfg)
+    validated = validate(cfg)
+    try:
+        with runs.one_writer(run_dir_for(cfg)):
+            return _run_protocol(cfg, validated, progress)
+    except UserError:
+        validated[1].close()
+        raise
+
+
+def _run_protocol(cfg: DictConfig, validated, progress: bool) -> dict:
+    import mlflow
+    from tqdm.auto import tqdm
+
+    from gim.tracking import mlflow_run, resumable_at
+
+    cls, env, library = validated
     out = run_dir_for(cfg)
     h = _hash_of_run(cfg)
     ckpt = out / "checkpoint"

@@ -263,6 +263,11 @@ def train_skills(cfg: DictConfig, progress: bool = True) -> dict:
     """``gim skills train``: one run (resumed when its folder holds a checkpoint)."""
     validate(cfg)
     runs.check_writable(cfg.runs_dir)
+    with runs.one_writer(run_dir_for(cfg)):
+        return _train_skills(cfg, progress)
+
+
+def _train_skills(cfg: DictConfig, progress: bool) -> dict:
     out = run_dir_for(cfg)
     if (out / "library" / "manifest.json").is_file() and (out / "metrics.json").is_file():
         if runs.read_state(out / "checkpoint").get("config_hash") == config_hash(cfg):
