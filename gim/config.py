@@ -277,13 +277,15 @@ class SkillOrder(str, Enum):
 class GIMMORLConfig(RFPBMethodConfig):
     name: str = "gim_morl"
     skill_steps: int = 5  # control steps per chosen skill
-    # the order of the skills along HDDPG's one continuous action (the project's choice; the paper's is silent)
-    skill_order: SkillOrder = SkillOrder.paper
+    # the order of the skills along HDDPG's one continuous action (the project's choice, measured: docs/results.md;
+    # the paper is silent)
+    skill_order: SkillOrder = SkillOrder.behaviour
     # HDDPG's OU noise: its stationary standard deviation in intervals of the skill line (one is 2 / n wide)
     noise_bins: float = 0.5
     # HDDPG's critic: Q(s, a) of the continuous skill value (Algorithm 2's target), or Q(s, .) over the skills
-    # with the max over skills in the target (the paper's TD error, eq. delta; gim.morl.hddpg.SkillCriticHDDPG)
-    critic: HDDPGCritic = HDDPGCritic.continuous
+    # with the max over skills in the target (the paper's TD error, eq. delta; gim.morl.hddpg.SkillCriticHDDPG).
+    # The project's default is `skills`: the continuous critic saturated the actor (docs/results.md)
+    critic: HDDPGCritic = HDDPGCritic.skills
 
 
 class DriftDetector(str, Enum):
