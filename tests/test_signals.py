@@ -75,3 +75,37 @@ def test_a_second_writer_on_the_same_run_folder_is_refused_with_the_holders_pid(
     third = subprocess.run(args, capture_output=True, text=True, env=env, timeout=300)
     assert third.returncode == 0, third.stderr  # the stale lock file is taken over, the run resumes
     assert "resuming" in third.stderr
+
+
+def test_a_kill_at_the_end_of_a_run_leaves_it_resumable_and_the_rerun_completes_it(tmp_path, monkeypatch):
+    """The file that marks a run finished (summary.json) is written last: a kill just before it leaves a run that
+    the same command completes from its checkpoint, without training again."""
+    import mlflow
+
+    from gim import runs
+    from gim.config import compose
+    from gim.errors import Interrupted
+    from gim.morl.protocol import run_protocol
+
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path}/mlflow.db")
+    cfg = compose(["method=random_actions", f"runs_dir={tmp_path}"])
+    real = runs.write_json_atomic
+
+    def killed(path, data):
+        if path.name == "summary.json":
+            raise Interrupted(signal.SIGTERM)
+        real(path, data)
+
+    monkeypatch.setattr(runs, "write_json_atomic", killed)
+    with pytest.raises(Interrupted):
+        run_protocol(cfg, progress=False)
+    folder = tmp_path / "morl" / "ts" / "stationary" / "random_actions" / "seed0"
+    assert not (folder / "summary.json").exists() and (folder / "config.yaml").is_file()
+    monkeypatch.setattr(runs, "write_json_atomic", real)
+    summary = run_protocol(cfg, progress=False)
+    assert json.loads((folder / "summary.json").read_text()) == summary
+    mlflow.set_tracking_uri(f"sqlite:///{tmp_path}/mlflow.db")
+    (run,) = mlflow.search_runs(experiment_names=["gim-morl"], output_format="list")
+    assert run.info.status == "FINISHED" and run.data.metrics["sum_of_median_rewards"] == pytest.approx(
+        summary["sum_of_median_rewards"]
+    )

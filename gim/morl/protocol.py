@@ -258,8 +258,11 @@ def _run_protocol(cfg: DictConfig, validated, progress: bool) -> dict:
                 }
             )
             mlflow.log_artifact(str(out / "episodes.csv"))
-            mlflow.log_artifact(str(out / "summary.json"))
+            mlflow.log_dict(summary, "summary.json")
             mlflow.log_artifacts(str(out / "coverage_set"), artifact_path="coverage_set")
+        # the file that marks the run finished, written last and atomically: a kill before it leaves a run whose
+        # checkpoint holds every block, and the next start only writes the records again
+        runs.write_json_atomic(out / "summary.json", summary)
     finally:
         method.close()
     return summary
@@ -348,7 +351,6 @@ def _finish(cfg: DictConfig, out: Path, rows: list[dict], method, prefs, mlflow_
         "method_metrics": method.run_metrics(),
         "mlflow_run_id": mlflow_run_id,
     }
-    (out / "summary.json").write_text(json.dumps(summary, indent=2))
     (out / "config.yaml").write_text(OmegaConf.to_yaml(cfg))
     return summary
 
