@@ -354,7 +354,7 @@ def report(
     )
     from gim.runs import check_writable
 
-    methods = [method_key(m) for m in compare.split(",") if m.strip()]
+    methods = list(dict.fromkeys(method_key(m) for m in compare.split(",") if m.strip()))  # case-folded, once each
     if not methods:
         raise UserError("--compare is empty; name methods like ols,tlo,im-morl")
     cfg = compose(list(overrides or []))
@@ -365,9 +365,12 @@ def report(
     if seeds:
         try:
             a, _, b = seeds.partition("-")
-            expected = list(range(int(a), int(b or a) + 1))
+            lo, hi = int(a), int(b or a)
         except ValueError as exc:
             raise UserError(f"bad --seeds '{seeds}'; write a range like 0-5") from exc
+        if lo < 0 or hi < lo:
+            raise UserError(f"bad --seeds '{seeds}': a range runs upwards from 0, like {min(lo, hi)}-{max(lo, hi)}")
+        expected = list(range(lo, hi + 1))
     if experiment:
         source = records_from_mlflow(experiment, cfg.runs_dir, Path(tempfile.mkdtemp(prefix="gim-records-")))
     else:

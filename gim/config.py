@@ -538,6 +538,7 @@ def compose(overrides: list[str] | None = None, config_name: str = "config") -> 
 
 #: counts that must be at least 1 (a run with none of them would do nothing, or divide by zero)
 POSITIVE = (
+    "protocol.blocks_between_moves",  # first: env.nonstationary.every_episodes is made from it
     "budget.seeds",
     "budget.bench_steps",
     "env.sim.episode_steps",
@@ -550,7 +551,6 @@ POSITIVE = (
     "protocol.train_episodes",
     "protocol.test_episodes",
     "protocol.episodes_per_preference",
-    "protocol.blocks_between_moves",
 )
 #: counts that may be 0
 NON_NEGATIVE = ("protocol.eval_episodes",)

@@ -74,6 +74,44 @@ CASES = [
     ("a run without policies", ["morl", "show", "REC/morl/ts/stationary/gim_morl/seed0"], "gim: error: REC/morl"),
     ("malformed preference", ["morl", "show", "REC", "preference=0.3,x"], "gim: error: malformed preference '0.3,x'"),
     ("skill clips unwritable", ["skills", "show", "LIB", "--video", "/proc/nope"], "gim: error: --video /proc/nope"),
+    (
+        "--seeds descending",
+        ["report", "--runs", "REC", "--seeds", "9-0"],
+        "gim: error: bad --seeds '9-0': a range runs",
+    ),
+    ("a check on too few poses", ["skills", "check", "LIB", "--poses", "3"], "gim: error: --poses must be at least 12"),
+    ("a check of no steps", ["skills", "check", "LIB", "--steps", "0"], "gim: error: --steps must be at least 1"),
+    ("a check of no library", ["skills", "check", "RUNS/nolib"], "gim: error: no skill library at"),
+    (
+        "value estimates eat the block",
+        ["morl", "run", "protocol.eval_episodes=1"],
+        "gim: error: protocol.eval_episodes=1 leaves no learning episode in a block of 1",
+    ),
+    (
+        "negative value estimates",
+        ["morl", "run", "protocol.eval_episodes=-1"],
+        "gim: error: protocol.eval_episodes must",
+    ),
+    (
+        "layouts move every 0 blocks",
+        ["morl", "run", "protocol.blocks_between_moves=0"],
+        "gim: error: protocol.blocks_between_moves must be at least 1",
+    ),
+    (
+        "unknown skill line",
+        ["morl", "run", "method.skill_order=random"],
+        "gim: error: bad value 'random' for method.sk",
+    ),
+    (
+        "unknown HDDPG critic",
+        ["morl", "run", "method.critic=discrete"],
+        "gim: error: bad value 'discrete' for method.c",
+    ),
+    (
+        "the removed update-rate key",
+        ["morl", "run", "budget.atomic_train_freq=5"],
+        "gim: error: unknown config key 'budget.atomic_train_freq'",
+    ),
 ]
 
 
