@@ -253,9 +253,9 @@ class RFPBMethodConfig(MethodConfig):
     kappa: float = 1.0  # robustness beta = mean - kappa * std
     window: int = 20  # W, the returns window of beta
     explorer: ExplorerConfig = field(default_factory=ExplorerConfig)
-    # every phase-2 learner's buffer holds a whole default-budget run (290 x 150 = 43,500 control steps), so no
-    # method forgets earlier experience than another (OLS, TLO: the same default below)
-    ddpg: DDPGConfig = field(default_factory=lambda: DDPGConfig(learning_starts=100, buffer_size=50_000, ou_dt=1.0))
+    # every phase-2 learner's buffer holds a whole default-budget run (at most 340 x 150 = 51,000 control steps),
+    # so no method forgets earlier experience than another (OLS, TLO: the same default below)
+    ddpg: DDPGConfig = field(default_factory=lambda: DDPGConfig(learning_starts=100, buffer_size=60_000, ou_dt=1.0))
 
 
 @dataclass
@@ -372,7 +372,7 @@ class OLSConfig(MethodConfig):
 
     name: str = "ols"
     epsilon: float = 1e-3  # the corner search ends when no corner weight can improve more (then: reuse)
-    ddpg: DDPGConfig = field(default_factory=lambda: DDPGConfig(learning_starts=100, buffer_size=50_000, ou_dt=1.0))
+    ddpg: DDPGConfig = field(default_factory=lambda: DDPGConfig(learning_starts=100, buffer_size=60_000, ou_dt=1.0))
 
 
 @dataclass
@@ -381,7 +381,7 @@ class TLOConfig(MethodConfig):
 
     name: str = "tlo"
     c: float = 0.01  # actor objective min(Q_primary, tau) + c * Q_secondary
-    ddpg: DDPGConfig = field(default_factory=lambda: DDPGConfig(learning_starts=100, buffer_size=50_000, ou_dt=1.0))
+    ddpg: DDPGConfig = field(default_factory=lambda: DDPGConfig(learning_starts=100, buffer_size=60_000, ou_dt=1.0))
 
 
 @dataclass
@@ -390,6 +390,9 @@ class RandomSkillsConfig(MethodConfig):
 
     name: str = "random_skills"
     skill_steps: int = 5
+    # the skills it draws from: GIM-MORL's default skill line (behaviour: idle skills dropped), so the floor picks
+    # among the skills GIM-MORL may pick
+    skill_order: SkillOrder = SkillOrder.behaviour
 
 
 METHOD_SCHEMAS: dict[str, type[MethodConfig]] = {

@@ -43,6 +43,10 @@ def test_ols_and_tlo_estimate_their_value_inside_the_block(tmp_path, name):
         assert [r.kind for r in records] == ["learn", "learn", "value_estimate"]
         assert m.recorder.bookkeeping_episodes == 0 and m.recorder.episode == 3
         np.testing.assert_allclose(m.members[0]["value"], records[-1].vector_return)
+        # the estimate's transitions are stored and trained on as every other control step
+        model = m.agent.model
+        assert model.replay_buffer.size() == sum(r.length for r in records)
+        assert model._n_updates == sum(r.length for r in records) - int(model.learning_starts)
     finally:
         m.close()
 

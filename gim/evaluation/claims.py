@@ -86,8 +86,11 @@ def phase1_claims(sk: pd.DataFrame) -> list[dict]:
     if len(below) < 2:
         v2 = Verdict(UNTESTABLE, "fewer than two skills below the ceiling")
     else:
-        # a ranking of margins has no test: the direction is reported as it is
-        v2 = Verdict("reproduced" if holds else "not reproduced", "the margins' order, no test")
+        # a ranking of margins has no test here: what the means show is reported, and is not evidence
+        v2 = Verdict(
+            UNTESTABLE,
+            f"no test of the margins' order (the paper's two are {'' if holds else 'not '}the largest in the means)",
+        )
     out.append(_claim("the margin is largest on bounce back and turn around", f"largest: {', '.join(top2)}", v2))
     return out
 

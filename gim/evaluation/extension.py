@@ -24,7 +24,14 @@ import pandas as pd
 from gim.evaluation.records import per_seed
 from gim.evaluation.stats import ALPHA, holm, paired_wilcoxon
 from gim.evaluation.verdicts import significance_verdict
-from gim.morl.drift import agent_delays, circular_shift_p, detection_delays, false_alarms_per_100, pooled_shift_p
+from gim.morl.drift import (
+    SHIFT_WINDOW,
+    agent_delays,
+    circular_shift_p,
+    detection_delays,
+    false_alarms_per_100,
+    pooled_shift_p,
+)
 
 OURS = "gim_morl"
 
@@ -63,7 +70,7 @@ def run_detection(run: Path) -> dict | None:
     delays, missed = detection_delays(moves, alarms, horizon)
     has_blocks = {"phase", "block"} <= set(episodes.columns)
     starts = episodes.groupby(["phase", "block"]).episode.min().tolist() if has_blocks else []
-    detected, shift_p, null = circular_shift_p(moves, alarms, horizon, len(episodes))
+    detected, shift_p, null = circular_shift_p(moves, alarms, min(SHIFT_WINDOW, horizon), len(episodes))
     rate = len(alarms) / max(len(episodes), 1)
     ends = [*moves[1:], len(episodes)] if moves else []
     windows = [b - a for a, b in zip(moves, ends, strict=True)]

@@ -76,7 +76,7 @@ def exact_signed_rank_p(differences: np.ndarray) -> tuple[float, float]:
     """
     from scipy.stats import rankdata
 
-    d = np.asarray(differences, dtype=np.float64)
+    d = np.round(np.asarray(differences, dtype=np.float64), 9)  # a difference of rounding error is a tie
     d = d[d != 0]
     n = len(d)
     if n == 0:

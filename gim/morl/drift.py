@@ -201,14 +201,20 @@ def detection_delays(moves: list[int], alarms: list[int], horizon: int) -> tuple
     return delays, missed
 
 
+#: episodes after a move within which an alarm counts as its detection in the permutation test
+SHIFT_WINDOW = 10
+
+
 def circular_shift_p(moves: list[int], alarms: list[int], horizon: int, episodes: int) -> tuple[int, float, list[int]]:
     """Are the alarms tied to the moves?  The circular-shift permutation test.
 
-    The statistic is the number of moves detected (:func:`detection_delays`).  Its null distribution: the same
-    alarm sequence shifted circularly by every offset ``0 .. episodes - 1`` (alarm ``a`` to ``(a + o) mod
-    episodes``), which keeps the alarms' number and spacing and breaks only their timing relative to the moves.
-    Returns (detected, p, the statistic at every offset); ``p`` = the share of offsets detecting at least as many
-    moves (offset 0 included, so ``p >= 1 / episodes``); 1 without moves or alarms.
+    The statistic is the number of moves with an alarm within ``horizon`` episodes after them
+    (:func:`detection_delays`); ``horizon`` must be short against the gap between moves (the report uses
+    ``SHIFT_WINDOW``), or every alarm detects some move wherever it falls and the test has no power.  Its null
+    distribution: the same alarm sequence shifted circularly by every offset ``0 .. episodes - 1`` (alarm ``a``
+    to ``(a + o) mod episodes``), which keeps the alarms' number and spacing and breaks only their timing
+    relative to the moves.  Returns (detected, p, the statistic at every offset); ``p`` = the share of offsets
+    detecting at least as many moves (offset 0 included, so ``p >= 1 / episodes``); 1 without moves or alarms.
     """
     n = int(episodes)
     if not moves or not alarms or n < 1:

@@ -11,6 +11,19 @@ from gim.morl.hddpg import HDDPG, SkillCriticHDDPG, SkillExecution, pre_tanh_abs
 from gim.morl.methods.im_morl import IMMORL
 
 
+def skill_line(cfg, library) -> list[str]:
+    """The skills along HDDPG's action, in order (``method.skill_order``): the library's (the table's) order, or
+    the behaviour check's line with idle skills dropped (:func:`gim.skills.check.behaviour_order`)."""
+    if str(getattr(cfg.method.skill_order, "value", cfg.method.skill_order)) == "behaviour":
+        from omegaconf import OmegaConf
+
+        from gim.skills.check import behaviour_order, check_library
+
+        env = OmegaConf.to_object(cfg.env)
+        return behaviour_order(check_library(library, env, float(cfg.skill_learning.tau)))
+    return list(library.names)
+
+
 def ou_sigma_for_bins(bins: float, n_skills: int, d) -> float:
     """The OU sigma whose stationary standard deviation is ``bins`` intervals of a line of ``n_skills`` skills
     (an interval is ``2 / n`` wide).  The discrete OU step ``x' = x - theta x dt + sigma sqrt(dt) N`` has the
@@ -33,14 +46,7 @@ class GIMMORL(IMMORL):
     reward_key = "discounted_vector_reward"  # a skill's reward: its steps' discounted sum
 
     def skill_line(self) -> list[str]:
-        if str(getattr(self.cfg.method.skill_order, "value", self.cfg.method.skill_order)) == "behaviour":
-            from omegaconf import OmegaConf
-
-            from gim.skills.check import behaviour_order, check_library
-
-            env = OmegaConf.to_object(self.cfg.env)
-            return behaviour_order(check_library(self.library, env, float(self.cfg.skill_learning.tau)))
-        return list(self.library.names)
+        return skill_line(self.cfg, self.library)
 
     def make_env(self):
         pref = np.full(self.n_objectives, 1.0 / self.n_objectives)

@@ -10,15 +10,20 @@ from gim.runs import stream_seed
 
 
 class RandomSkills(Floor):
-    """No training; in testing every skill choice is uniform over the library (``skill_steps`` steps each)."""
+    """No training; in testing every skill choice is uniform over the skill line GIM-MORL would use
+    (``method.skill_order``, GIM-MORL's default: the behaviour check's line, idle skills dropped), ``skill_steps``
+    steps each."""
 
     name = "random_skills"
     uses_skills = True
 
     def __init__(self, cfg, env, seed, library=None) -> None:
         super().__init__(cfg, env, seed, library)
+        from gim.morl.methods.gim_morl import skill_line
+
         n = self.n_objectives
-        self.env = SkillExecution(self.recorder, library, np.full(n, 1.0 / n), int(cfg.method.skill_steps), 0.99)
+        line = [library.names.index(s) for s in skill_line(cfg, library)]
+        self.env = SkillExecution(self.recorder, library, np.full(n, 1.0 / n), int(cfg.method.skill_steps), 0.99, line)
 
     def test_block(self, preference, episodes, block):
         rng = np.random.default_rng(stream_seed(self.seed, 2, block))

@@ -67,15 +67,35 @@ class ScalarAgent:
         The value-estimate episodes come out of the block, so OLS and TLO play exactly the training
         episodes every method plays: ``episodes - k`` learning episodes, then ``k``
         (:func:`gim.morl.methods.base.estimate_split`) deterministic ones whose mean vector return is the
-        value; with ``k = 0`` it is the mean vector return of the learning episodes.
+        value; with ``k = 0`` it is the mean vector return of the learning episodes.  Their transitions are
+        stored and trained on (:meth:`_estimate`), so OLS and TLO make the same gradient steps from the same
+        data as every learner.
         """
         k = estimate_split(episodes, estimate_episodes)
         records = self.learn(int(episodes) - k)
-        estimates = self.evaluate(k, bookkeeping=False) if k else []
-        for r in estimates:
-            r.kind = "value_estimate"
+        estimates = self._estimate(k) if k else []
         value = np.mean([r.vector_return for r in (estimates or records)], axis=0)
         return records + estimates, value
+
+    def _estimate(self, episodes: int) -> list[EpisodeRecord]:
+        """``episodes`` deterministic episodes (the actor without noise) of the block's policy, through SB3's own
+        loop so that their transitions enter the replay buffer like every other; their gradient steps (one per
+        control step, as every learner's) come after them, so the value measured is the block's policy's."""
+        m = self.model
+        noise, gradient_steps = m.action_noise, m.gradient_steps
+        m.action_noise, m.gradient_steps = None, 0
+        try:
+            self.recorder.pop()
+            learn_episodes(m, episodes)
+            estimates = self.recorder.pop()
+        finally:
+            m.action_noise, m.gradient_steps = noise, gradient_steps
+        for r in estimates:
+            r.kind = "value_estimate"
+        steps = sum(r.length for r in estimates) * max(int(gradient_steps), 0) // int(m.train_freq.frequency)
+        if steps and m.replay_buffer.size() >= max(int(m.learning_starts), int(m.batch_size)):
+            m.train(gradient_steps=steps, batch_size=m.batch_size)
+        return estimates
 
     def evaluate(self, episodes: int, bookkeeping: bool = True) -> list[EpisodeRecord]:
         """Deterministic episodes of the current actor (no learning).
