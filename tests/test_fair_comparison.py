@@ -17,7 +17,7 @@ from gim.evaluation.rules import (
     rules_of,
     updates_per_control_step,
 )
-from gim.morl.methods import methods
+from gim.morl.methods import method_class, methods
 from gim.morl.methods.base import Floor, play
 from gim.morl.methods.ols import CornerSearch
 from gim.morl.protocol import run_protocol, train_block_sizes
@@ -41,7 +41,7 @@ def test_every_method_meets_the_same_layouts_and_spends_the_whole_training_budge
     reference = None
     for m, df in frames.items():
         played = df[df.phase != "bookkeeping"]
-        learns = m not in methods("floor")
+        learns = method_class(m).learns  # the floors and the ceiling play no training phase
         # every learner spends exactly the training budget; a floor learns nothing and plays none of it
         assert summaries[m]["train_episodes_used"] == (n_train if learns else 0)
         assert (played.phase == "train").sum() == (n_train if learns else 0)
@@ -64,7 +64,7 @@ def test_every_method_meets_the_same_layouts_and_spends_the_whole_training_budge
     # every method interacts with the world equally: the same episodes per phase, no bookkeeping rollouts besides,
     # and control steps that differ only as episode lengths do (each episode lasts 1 to 150 steps)
     n_test = 10 * int(cfg.protocol.test_episodes)
-    learners = [m for m in frames if m not in methods("floor")]
+    learners = [m for m in frames if method_class(m).learns]
     for m in frames:
         used, steps = summaries[m]["env_episodes_used"], summaries[m]["control_steps_used"]
         assert used == {"train": n_train if m in learners else 0, "bookkeeping": 0, "test": n_test}

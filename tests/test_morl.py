@@ -159,7 +159,7 @@ def test_the_test_schedule_is_the_paper_table_in_order():
     [
         (
             "method=nsga",
-            "gim: error: unknown method 'nsga'; valid choices: gim_morl, gim_morl_drift, im_morl, ols, "
+            "gim: error: unknown method 'nsga'; valid choices: gim_morl, gim_morl_drift, im_morl, ols, oracle, "
             "random_actions, random_skills, tlo",
         ),
         (

@@ -49,11 +49,15 @@ class GIMMORL(IMMORL):
         return skill_line(self.cfg, self.library)
 
     def make_env(self):
+        return self.skill_execution(self.recorder)
+
+    def skill_execution(self, inner) -> SkillExecution:
+        """The skill-level view of ``inner`` over this run's skill line (``self.line``)."""
         pref = np.full(self.n_objectives, 1.0 / self.n_objectives)
         m = self.cfg.method
         self.line = self.skill_line()
         index = [self.library.names.index(n) for n in self.line]
-        return SkillExecution(self.recorder, self.library, pref, int(m.skill_steps), float(m.ddpg.gamma), index)
+        return SkillExecution(inner, self.library, pref, int(m.skill_steps), float(m.ddpg.gamma), index)
 
     def ddpg_config(self):
         from omegaconf import OmegaConf

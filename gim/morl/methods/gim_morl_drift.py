@@ -30,7 +30,6 @@ import gymnasium as gym
 import numpy as np
 
 from gim.morl.drift import Alarm, DriftMonitor, EpisodeSummary
-from gim.morl.hddpg import SkillExecution
 from gim.morl.methods.gim_morl import GIMMORL
 from gim.morl.rfpb import region_name
 
@@ -84,9 +83,7 @@ class DriftAwareGIMMORL(GIMMORL):
 
     def make_env(self):
         self.obs_stream = ObservationStream(self.recorder)
-        pref = np.full(self.n_objectives, 1.0 / self.n_objectives)
-        m = self.cfg.method
-        return SkillExecution(self.obs_stream, self.library, pref, int(m.skill_steps), float(m.ddpg.gamma))
+        return self.skill_execution(self.obs_stream)
 
     # -- the streams ------------------------------------------------------
     def _learn(self, episodes: int, seed: int):
