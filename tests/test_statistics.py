@@ -221,7 +221,8 @@ def test_phase_1_claims_on_hand_made_records():
                 rows.append({"sampler": sampler, "seed": s, "skill": skill, "success": level + 0.01 * k})
     claims = phase1_claims(pd.DataFrame(rows))
     assert claims[0]["verdict"] == REPRODUCED
-    assert claims[1]["verdict"] == NOT_REPRODUCED  # every margin is 0.3: the top two are not the paper's
+    # every margin is 0.3: the top two are not the paper's, but an order of margins is not tested
+    assert claims[1]["verdict"] == UNTESTABLE and claims[1]["reason"].startswith("no test of the margins' order")
 
 
 def test_the_learned_gate_is_per_pair():
