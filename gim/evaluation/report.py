@@ -365,12 +365,12 @@ def interaction_section(summaries: list[dict], labels: dict) -> list[str]:
         "(min-max) | test control steps (min-max) |",
         "|---|---|---|---|---|---|---|",
     ]
-    for m in sorted(rows, key=lambda m: labels.get(m, m)):
+    for m in sorted(rows, key=lambda m: labels[m]):
         rs = rows[m]
         ep = {k: np.mean([r["env_episodes_used"].get(k, 0) for r in rs]) for k in ("train", "bookkeeping", "test")}
         st = {k: [r["control_steps_used"].get(k, 0) for r in rs] for k in ("train", "test")}
         md.append(
-            f"| {labels.get(m, m)} | {len(rs)} | {ep['train']:.0f} | {ep['bookkeeping']:.0f} | {ep['test']:.0f} | "
+            f"| {labels[m]} | {len(rs)} | {ep['train']:.0f} | {ep['bookkeeping']:.0f} | {ep['test']:.0f} | "
             f"{np.mean(st['train']):.0f} ({min(st['train'])}-{max(st['train'])}) | "
             f"{np.mean(st['test']):.0f} ({min(st['test'])}-{max(st['test'])}) |"
         )
