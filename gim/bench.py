@@ -516,7 +516,10 @@ def bench_sanity(overrides: list[str], seeds: int = 3, steps: int = 20_000, thre
     cfg = compose(["method=im_morl", *overrides])
     configure_torch(cfg.compute)
     d = cfg.method.ddpg
-    out: dict = {"steps": int(steps), "seeds": int(seeds), "threshold": threshold, "settings": dict(d)}
+    from omegaconf import OmegaConf
+
+    settings = OmegaConf.to_container(d, resolve=True)
+    out: dict = {"steps": int(steps), "seeds": int(seeds), "threshold": threshold, "settings": settings}
     for side in ("project", "sb3"):
         returns, secs = [], []
         for s in range(int(seeds)):
