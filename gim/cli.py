@@ -521,7 +521,7 @@ def bench_sanity(overrides: Overrides = None) -> None:
 
 @bench_app.command("morl")
 def bench_morl(overrides: Overrides = None) -> None:
-    """Training throughput of GIM-MORL and IM-MORL (needs a skill library), as JSON."""
+    """Training throughput of GIM-MORL and IM-MORL (the newest skill library, or a throwaway one), as JSON."""
     from gim.bench import bench_morl as run
 
     typer.echo(json.dumps({"morl": run(list(overrides or []))}, indent=2))
