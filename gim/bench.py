@@ -506,9 +506,10 @@ def bench_sanity(overrides: list[str], seeds: int = 3, steps: int = 20_000, thre
     by side on Gymnasium's Pendulum-v1, ``seeds`` seeds of ``steps`` steps each; each seed's mean deterministic
     return over 10 episodes.  Passes when both sides' mean over seeds is above ``threshold`` (RLlib's tuned
     DDPG example expects about -160 in 10-20k steps)."""
+    from types import SimpleNamespace
+
     import gymnasium as gym
     from stable_baselines3 import DDPG
-    from stable_baselines3.common.noise import OrnsteinUhlenbeckActionNoise
 
     from gim.config import compose
     from gim.ddpg import PolicyDDPG, configure_torch, make_ddpg
@@ -527,27 +528,8 @@ def bench_sanity(overrides: list[str], seeds: int = 3, steps: int = 20_000, thre
             t0 = time.perf_counter()
             if side == "project":
                 model = make_ddpg(PolicyDDPG, env, d, s, "cpu", True)
-            else:
-                n = env.action_space.shape[0]
-                noise = OrnsteinUhlenbeckActionNoise(
-                    np.zeros(n), float(d.ou_sigma) * np.ones(n), theta=float(d.ou_theta), dt=float(d.ou_dt)
-                )
-                model = DDPG(
-                    "MlpPolicy",
-                    env,
-                    learning_rate=float(d.learning_rate),
-                    buffer_size=int(d.buffer_size),
-                    learning_starts=int(d.learning_starts),
-                    batch_size=int(d.batch_size),
-                    tau=float(d.tau),
-                    gamma=float(d.gamma),
-                    train_freq=int(d.train_freq),
-                    gradient_steps=int(d.gradient_steps),
-                    action_noise=noise,
-                    policy_kwargs={"net_arch": list(d.net_arch)},
-                    seed=s,
-                    device="cpu",
-                )
+            else:  # plain SB3: its own update, acting, vector env and unfused Adam, the same hyper-parameters
+                model = make_ddpg(DDPG, env, SimpleNamespace(**{**settings, "fused_adam": False}), s, "cpu", False)
             model.learn(int(steps))
             secs.append(time.perf_counter() - t0)
             returns.append(_pendulum_return(model))

@@ -12,19 +12,29 @@ import pytest
 from conftest import GIM_CLI
 
 
+def _smoke_im_morl(tmp_path):
+    """A 12-block smoke IM-MORL run's command, environment and checkpoint state file."""
+    env = dict(os.environ, MLFLOW_TRACKING_URI=f"sqlite:///{tmp_path}/mlflow.db")
+    args = [*GIM_CLI, "morl", "run", "method=im_morl", "protocol.train_episodes=12", f"runs_dir={tmp_path}"]
+    return args, env, tmp_path / "morl" / "ts" / "stationary" / "im_morl" / "seed0" / "checkpoint" / "state.json"
+
+
+def _wait_for(proc, ready, timeout=240):
+    """Poll until ``ready()`` while ``proc`` lives (its stderr on an early exit)."""
+    deadline = time.time() + timeout
+    while not ready():
+        assert proc.poll() is None and time.time() < deadline, proc.stderr.read() if proc.poll() else "timeout"
+        time.sleep(0.2)
+
+
 @pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_a_signal_kills_the_run_cleanly_and_it_resumes_exactly(tmp_path, sig, code):
     import mlflow
 
     uri = f"sqlite:///{tmp_path}/mlflow.db"
-    env = dict(os.environ, MLFLOW_TRACKING_URI=uri)
-    args = [*GIM_CLI, "morl", "run", "method=im_morl", "protocol.train_episodes=12", f"runs_dir={tmp_path}"]
-    state = tmp_path / "morl" / "ts" / "stationary" / "im_morl" / "seed0" / "checkpoint" / "state.json"
+    args, env, state = _smoke_im_morl(tmp_path)
     proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
-    deadline = time.time() + 240
-    while not (state.is_file() and json.loads(state.read_text()).get("blocks_done", 0) >= 2):
-        assert proc.poll() is None and time.time() < deadline, proc.stderr.read() if proc.poll() else "timeout"
-        time.sleep(0.2)
+    _wait_for(proc, lambda: state.is_file() and json.loads(state.read_text()).get("blocks_done", 0) >= 2)
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == code
@@ -55,15 +65,9 @@ def test_a_signal_kills_the_run_cleanly_and_it_resumes_exactly(tmp_path, sig, co
 
 
 def test_a_second_writer_on_the_same_run_folder_is_refused_with_the_holders_pid(tmp_path):
-    uri = f"sqlite:///{tmp_path}/mlflow.db"
-    env = dict(os.environ, MLFLOW_TRACKING_URI=uri)
-    args = [*GIM_CLI, "morl", "run", "method=im_morl", "protocol.train_episodes=12", f"runs_dir={tmp_path}"]
-    state = tmp_path / "morl" / "ts" / "stationary" / "im_morl" / "seed0" / "checkpoint" / "state.json"
+    args, env, state = _smoke_im_morl(tmp_path)
     first = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
-    deadline = time.time() + 240
-    while not state.is_file():
-        assert first.poll() is None and time.time() < deadline
-        time.sleep(0.2)
+    _wait_for(first, state.is_file)
     second = subprocess.run(args, capture_output=True, text=True, env=env, timeout=120)
     assert second.returncode == 2
     assert second.stderr.strip().splitlines() == [
