@@ -294,16 +294,19 @@ def bench_update(overrides: list[str], updates: int = 200) -> dict:
     dev = resolve_device(cfg.compute)
     plain = _filled(make_ddpg(DDPG, Spaces(), SimpleNamespace(**plain_cfg), 0, dev, lean=False), 2000)
     ours = _filled(make_ddpg(PolicyDDPG, Spaces(), d, 0, dev), 2000)
+    autograd = _filled(make_ddpg(PolicyDDPG, Spaces(), d, 0, dev), 2000)
+    autograd.manual_update = False  # the lean update's autograd path: the written-out step's baseline
     tlo = _filled(make_ddpg(TLODDPG, Spaces(), d, 0, dev, n_objectives=2), 2000, n_objectives=2)
-    for m in (plain, ours, tlo):
+    for m in (plain, ours, autograd, tlo):
         m.set_logger(quiet_logger())
     torch.set_flush_denormal(False)
-    rows = {"sb3_default_ms": [], "ours_ms": [], "tlo_ms": [], "gemm_floor_ms": []}
+    rows = {"sb3_default_ms": [], "autograd_lean_ms": [], "ours_ms": [], "tlo_ms": [], "gemm_floor_ms": []}
     shapes = update_gemms(int(d.batch_size), 144, 4, list(d.net_arch))
     for _ in range(3):  # interleaved repeats: the machine's load changes under all four alike
         torch.set_flush_denormal(False)
         rows["sb3_default_ms"].append(_update_ms(plain, updates))
         torch.set_flush_denormal(True)
+        rows["autograd_lean_ms"].append(_update_ms(autograd, updates))
         rows["ours_ms"].append(_update_ms(ours, updates))
         rows["tlo_ms"].append(_update_ms(tlo, updates))
         rows["gemm_floor_ms"].append(gemm_floor_ms(shapes, dev, updates))
@@ -313,6 +316,7 @@ def bench_update(overrides: list[str], updates: int = 200) -> dict:
         **{k: round(v, 3) for k, v in med.items()},
         "gemms_per_update": len(shapes),
         "ours_speedup_over_sb3_default": round(med["sb3_default_ms"] / med["ours_ms"], 3),
+        "ours_speedup_over_autograd_lean": round(med["autograd_lean_ms"] / med["ours_ms"], 3),
         "ours_over_gemm_floor": round(med["ours_ms"] / med["gemm_floor_ms"], 3),
         "tlo_over_scalar": round(med["tlo_ms"] / med["ours_ms"], 3),
     }

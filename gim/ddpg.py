@@ -82,6 +82,13 @@ class LeanUpdate:
     torch's global generator; nothing here draws from it between the
     re-seedings at every block and cycle, so skipping the draw changes no
     number.  A future torch draw there would need the draw back.)
+
+    For SB3's DDPG MLP (:func:`mlp_networks`) the step is written out without
+    autograd (:func:`manual_ddpg_step`: the same products and element-wise
+    operations, fused Adam's kernel called directly), about 1.3x faster than
+    the autograd path (``gim bench update``) and bit-identical to it; a model
+    with ``manual_update = False`` keeps the autograd path.  Mirrors SB3
+    2.9's ``TD3.train`` and torch 2.13's ``_fused_adam``.
     """
 
     def _lean(self) -> bool:
@@ -98,6 +105,14 @@ class LeanUpdate:
             return super().train(gradient_steps, batch_size)
         self.policy.set_training_mode(True)
         self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
+        nets = mlp_networks(self)
+        if nets is not None and getattr(self, "manual_update", True):
+            for _ in range(gradient_steps):
+                self._n_updates += 1
+                d = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
+                manual_ddpg_step(self, nets, d)
+            self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+            return
         pairs = target_pairs(self.policy)
         tau = self.tau
         critic_params = pairs[0][0]
@@ -132,6 +147,151 @@ class LeanUpdate:
             self.actor.optimizer.step()
             soft_update(pairs, tau)
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+
+
+def relu_layers(seq: nn.Sequential, last: type | None) -> list[nn.Linear] | None:
+    """The ``Linear`` layers of ``Linear, ReLU, ..., Linear[, last]``, or None for any other stack."""
+    mods = list(seq)
+    if last is not None:
+        if not mods or type(mods[-1]) is not last:
+            return None
+        mods = mods[:-1]
+    if not mods or len(mods) % 2 == 0:
+        return None
+    for i, m in enumerate(mods):
+        want = nn.Linear if i % 2 == 0 else nn.ReLU
+        if type(m) is not want or (want is nn.ReLU and m.inplace):
+            return None
+    return mods[0::2]
+
+
+def mlp_networks(model) -> tuple | None:
+    """``(actor, actor target, critic, critic target)`` as lists of ``Linear`` layers when the policy is SB3's
+    DDPG MLP (a tanh-squashed ``Actor`` and one Q network over a ``FlattenExtractor`` of a 1-d Box, ReLU
+    between layers), the shape :func:`manual_ddpg_step` computes; None otherwise (cached per policy)."""
+    policy = model.policy
+    cached = policy.__dict__.get("_mlp_networks", False)
+    if cached is not False:
+        return cached
+    nets = None
+    obs = model.observation_space
+    critic = getattr(policy, "critic", None)
+    if (
+        type(obs) is spaces.Box
+        and len(obs.shape) == 1
+        and type(policy.actor) is Actor
+        and type(policy.actor_target) is Actor
+        and type(policy.actor.features_extractor) is FlattenExtractor
+        and critic is not None
+        and type(critic).__name__ == "ContinuousCritic"
+        and len(critic.q_networks) == 1
+        and type(critic.features_extractor) is FlattenExtractor
+        and type(policy.critic_target.features_extractor) is FlattenExtractor
+        and type(policy.actor_target.features_extractor) is FlattenExtractor
+    ):
+        layers = (
+            relu_layers(policy.actor.mu, nn.Tanh),
+            relu_layers(policy.actor_target.mu, nn.Tanh),
+            relu_layers(critic.q_networks[0], None),
+            relu_layers(policy.critic_target.q_networks[0], None),
+        )
+        if all(x is not None for x in layers):
+            nets = layers
+    policy.__dict__["_mlp_networks"] = nets
+    return nets
+
+
+def _forward(layers: list[nn.Linear], x) -> list:
+    """Every layer's output of a ReLU MLP (``F.linear`` is ``addmm(b, x, W^T)`` for a 2-d input; the last layer
+    has no ReLU)."""
+    outs = []
+    for i, lin in enumerate(layers):
+        x = th.addmm(lin.bias, x, lin.weight.t())
+        if i < len(layers) - 1:
+            x = th.relu(x)
+        outs.append(x)
+    return outs
+
+
+def _adam(opt, grads: list) -> None:
+    """``opt.step()`` with ``grads`` as the parameters' gradients.  For torch's fused Adam it calls the fused
+    kernel directly, as ``torch.optim.adam._fused_adam`` does (the steps counted, then ``_fused_adam_``), without
+    the per-step grouping, hooks and ``.grad`` writes; any other optimiser, or a fused one before its state
+    exists, gets the gradients in ``.grad`` and its own ``step()``."""
+    group = opt.param_groups[0]
+    if not (type(opt) is th.optim.Adam and group.get("fused") and len(opt.param_groups) == 1 and opt.state):
+        for p, g in grads:
+            p.grad = g
+        opt.step()
+        return
+    params = [p for p, _ in grads]
+    states = [opt.state[p] for p in params]
+    steps = [s["step"] for s in states]
+    th._foreach_add_(steps, 1)
+    beta1, beta2 = group["betas"]
+    th._fused_adam_(
+        params,
+        [g for _, g in grads],
+        [s["exp_avg"] for s in states],
+        [s["exp_avg_sq"] for s in states],
+        [],
+        steps,
+        amsgrad=False,
+        lr=group["lr"],
+        beta1=beta1,
+        beta2=beta2,
+        weight_decay=group["weight_decay"],
+        eps=group["eps"],
+        maximize=False,
+        grad_scale=None,
+        found_inf=None,
+    )
+
+
+def _backward(layers: list[nn.Linear], x, outs: list, g, weights: bool) -> tuple[list, th.Tensor]:
+    """Back through a ReLU MLP from the gradient ``g`` at its output: ``[(param, grad), ...]`` when ``weights``,
+    and the gradient at its input ``x``, with the products and reductions autograd's ``AddmmBackward0`` and
+    ``threshold_backward`` use (``dW = g^T h``, ``db = g.sum(0)``, ``dh = (g W) * (h > 0)``)."""
+    grads = []
+    for i in range(len(layers) - 1, -1, -1):
+        lin = layers[i]
+        if weights:
+            grads.append((lin.bias, g.sum(0)))
+            grads.append((lin.weight, th.mm(g.t(), outs[i - 1] if i > 0 else x)))
+        if i > 0 or not weights:
+            g = th.mm(g, lin.weight)
+            if i > 0:
+                g = th.ops.aten.threshold_backward(g, outs[i - 1], 0)
+    return grads, g
+
+
+def manual_ddpg_step(model, nets: tuple, d) -> None:
+    """One DDPG gradient step (critic, actor, soft update) written out without autograd: the same products,
+    element-wise operations and reductions, in the same order, as :class:`LeanUpdate`'s autograd path, so the
+    same numbers (``tests/test_speed.py`` compares the parameters bit for bit, fused Adam and not).  The MSE
+    loss's gradient ``2 (q - y) / n`` and the actor loss's ``-1 / n`` are what ``mse_loss_backward`` and the
+    mean's backward give."""
+    actor, actor_target, critic, critic_target = nets
+    discounts = d.discounts if d.discounts is not None else model.gamma
+    obs = d.observations
+    with th.no_grad():
+        next_actions = th.tanh(_forward(actor_target, d.next_observations)[-1])
+        next_q = _forward(critic_target, th.cat([d.next_observations, next_actions], dim=1))[-1]
+        target = d.rewards + (1 - d.dones) * discounts * next_q
+        x = th.cat([obs, d.actions], dim=1)
+        outs = _forward(critic, x)
+        g = (outs[-1] - target) * (2.0 / outs[-1].numel())
+        grads, _ = _backward(critic, x, outs, g, weights=True)
+        _adam(model.critic.optimizer, grads)
+        a_outs = _forward(actor, obs)
+        action = th.tanh(a_outs[-1])
+        x = th.cat([obs, action], dim=1)
+        outs = _forward(critic, x)
+        _, g = _backward(critic, x, outs, th.full_like(outs[-1], -1.0 / outs[-1].numel()), weights=False)
+        g = th.ops.aten.tanh_backward(g[:, obs.shape[1] :], action)
+        grads, _ = _backward(actor, obs, a_outs, g, weights=True)
+        _adam(model.actor.optimizer, grads)
+        soft_update(target_pairs(model.policy), model.tau)
 
 
 class LeanActing:

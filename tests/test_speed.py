@@ -65,6 +65,42 @@ def test_the_lean_update_gives_sb3s_parameters_bit_for_bit():
         assert torch.equal(sb3[k], lean[k]), k
 
 
+class AutogradLeanDDPG(LeanDDPG):
+    """The lean update's autograd path (``manual_update`` off): the baseline of the written-out step."""
+
+    manual_update = False
+
+
+@pytest.mark.parametrize("fused", [False, True])
+def test_the_written_out_step_gives_the_autograd_paths_parameters_bit_for_bit(monkeypatch, fused):
+    """``manual_ddpg_step`` (no autograd, fused Adam's kernel called directly) against the lean update's
+    autograd path and against SB3's own ``train()``, with torch's default and fused Adam: the same numbers."""
+    import gim.ddpg
+
+    calls = []
+    step = gim.ddpg.manual_ddpg_step
+    monkeypatch.setattr(gim.ddpg, "manual_ddpg_step", lambda *a: (calls.append(1), step(*a)))
+    manual = _learn(LeanDDPG, fused=fused)
+    assert len(calls) == 300  # 400 steps, learning from step 100: the written-out step ran every time
+    autograd, sb3 = _learn(AutogradLeanDDPG, fused=fused), _learn(DDPG, fused=fused)
+    assert len(calls) == 300
+    for k in sb3:
+        assert torch.equal(autograd[k], manual[k]), k
+        assert torch.equal(sb3[k], manual[k]), k
+
+
+def test_the_written_out_step_is_taken_only_for_the_mlp_it_computes():
+    from gim.ddpg import mlp_networks
+
+    env = gym.make("Pendulum-v1")
+    plain = LeanDDPG("MlpPolicy", env, policy_kwargs={"net_arch": [8, 8]}, device="cpu")
+    assert [len(n) for n in mlp_networks(plain)] == [3, 3, 3, 3]
+    tanh = LeanDDPG("MlpPolicy", env, policy_kwargs={"net_arch": [8], "activation_fn": torch.nn.Tanh}, device="cpu")
+    assert mlp_networks(tanh) is None
+    twin = LeanDDPG("MlpPolicy", env, policy_kwargs={"net_arch": [8], "n_critics": 2}, device="cpu")
+    assert mlp_networks(twin) is None
+
+
 def test_fused_adam_stays_within_rounding_of_the_default_adam():
     """The fused kernel is the same algorithm in another order of float32 operations: after 300 updates of a run
     whose actions feed back into the data, the parameters differ by rounding only.  float32's epsilon is 1.2e-7;
