@@ -322,14 +322,33 @@ def bench_update(overrides: list[str], updates: int = 200) -> dict:
     }
 
 
-def bench_price(overrides: list[str], budgets: tuple[str, ...] = ("default", "paper"), cores: int = 64) -> dict:
+def oracle_step_seconds(overrides: list[str], episodes: int = 2) -> float:
+    """Seconds per control step of the ceiling's planner on SAR (its longest episodes), one preference."""
+    import tempfile
+
+    from gim.envs import make_env
+    from gim.morl.methods import method_class
+
+    with tempfile.TemporaryDirectory(prefix="gim-bench-") as tmp:
+        cfg = compose([*overrides, "method=oracle", "scenario=sar", f"runs_dir={tmp}"])
+        env = make_env(cfg)
+        oracle = method_class("oracle")(cfg, env, 0, None)
+        start = time.perf_counter()
+        records = oracle.test_block([0.7, 0.3], episodes, 0)
+        secs = time.perf_counter() - start
+        oracle.close()
+    return secs / max(sum(r.length for r in records), 1)
+
+
+def bench_price(overrides: list[str], budgets: tuple[str, ...] = ("default", "long", "paper"), cores: int = 64) -> dict:
     """Core-hours of ``gim reproduce`` at each budget: measured cost per learning step times the budget's counts.
 
     Costs (seconds per control step, one thread, this machine): phase 1's practice step (a DDPG update each)
     and evaluation step (env + actor); phase 2's training step of each learner at the budget's update rate;
     the floors' step.  Counts: phase 1 ``cycles x (episodes_per_cycle + 10 skills x eval_episodes) x 150``
     per run, 2 samplers x seeds runs; phase 2 ``(train_episodes + 10 x test_episodes) x 150`` per run (an
-    upper bound: TS episodes end at a treasure), per method x 3 scenarios x 2 groups x seeds.  Wall-clock
+    upper bound: TS episodes end at a treasure), per method x 3 scenarios x 2 groups x seeds; the floors and
+    the ceiling (the oracle, priced at its planner's step on SAR) play the test episodes only.  Wall-clock
     hours on ``cores`` cores assume perfect packing (one job per core).
     """
     from gim.envs import make_env
@@ -342,7 +361,13 @@ def bench_price(overrides: list[str], budgets: tuple[str, ...] = ("default", "pa
     env_s = 1.0 / env_steps_per_second(env, 600)
     env.close()
     eval_s = env_s * 1.15  # the env step plus one actor forward (measured as about 15 % of a step)
-    out["cost_s_per_step"] = {"phase1_practise": practise_s, "phase1_eval": eval_s, "floor": env_s * 1.15}
+    oracle_s = oracle_step_seconds(overrides)
+    out["cost_s_per_step"] = {
+        "phase1_practise": practise_s,
+        "phase1_eval": eval_s,
+        "floor": env_s * 1.15,
+        "oracle": oracle_s,
+    }
     for budget in budgets:
         cfg = compose([*overrides, f"budget={budget}"])
         steps_ep = int(cfg.env.sim.episode_steps)
@@ -354,16 +379,21 @@ def bench_price(overrides: list[str], budgets: tuple[str, ...] = ("default", "pa
         speeds = bench_morl([*overrides, f"budget={budget}"], names=("gim_morl", "im_morl", "ols", "tlo"))
         phase2_h = 0.0
         per_method = {}
-        for m in [m for m in registered() if m in registered("paper") or m in registered("floor")]:
+        for m in [*registered("paper"), *registered("floor"), *registered("ceiling")]:
             learn_steps = (int(p.train_episodes) + 10 * int(p.test_episodes)) * steps_ep
             if m in ("random_skills", "random_actions"):
                 secs = 10 * int(p.test_episodes) * steps_ep * env_s * 1.15
+            elif m == "oracle":  # the test phase only, planning at every step
+                secs = 10 * int(p.test_episodes) * steps_ep * oracle_s
             else:  # OLS's and TLO's value estimates are part of their blocks: priced as learning steps (a bound)
                 secs = learn_steps / speeds[f"{m}_steps_per_s"]
             hours = 3 * 2 * seeds * secs / 3600
             per_method[m] = round(hours, 2)
             phase2_h += hours
-            out["cost_s_per_step"][f"phase2_{m}_{budget}"] = 1.0 / speeds.get(f"{m}_steps_per_s", 1.0 / env_s)
+            if m == "oracle":
+                out["cost_s_per_step"][f"phase2_{m}_{budget}"] = oracle_s
+            else:
+                out["cost_s_per_step"][f"phase2_{m}_{budget}"] = 1.0 / speeds.get(f"{m}_steps_per_s", 1.0 / env_s)
         total = phase1_h + phase2_h
         out[budget] = {
             "seeds": seeds,

@@ -14,7 +14,10 @@ finished job prints one line with the overall count.
 
 from __future__ import annotations
 
+import json
+import os
 import sys
+import time
 from pathlib import Path
 
 from omegaconf import DictConfig
@@ -32,13 +35,95 @@ def finished_runs(runs_dir: str | Path, kinds: tuple[str, ...], seeds: int, mark
     return sum(len(list(root.glob(f"**/{kind}/seed{k}/{marker}"))) for kind in kinds for k in range(seeds))
 
 
+#: the projection a sweep's jobs read (set by :func:`reproduce`, inherited by the launcher's worker processes)
+ETA_ENV = "GIM_REPRODUCE_ETA"
+
+
+def step_costs(cfg: DictConfig, steps: int = 300, updates: int = 40) -> dict[str, float]:
+    """Seconds per control step on this machine, one thread, measured in a few seconds: a floor's step (the env
+    step plus an actor forward, about 15 % of a step) and a learner's (that plus one gradient step of phase 2's
+    DDPG on a filled buffer: every learner makes one per control step).  Every learner is priced at the
+    atomic learners' step; HDDPG's critic over the skills is cheaper, so that is an upper bound for GIM-MORL."""
+    import gymnasium as gym
+    import numpy as np
+    import torch
+
+    from gim.bench import _filled, env_steps_per_second
+    from gim.ddpg import PolicyDDPG, make_ddpg
+    from gim.envs import make_env
+
+    env = make_env(compose([f"seed={int(cfg.seed)}", "scenario=ts"]))
+    env_s = 1.0 / env_steps_per_second(env, steps)
+    obs_dim = int(env.observation_space.shape[0])
+    env.close()
+
+    class Spaces(gym.Env):
+        observation_space = gym.spaces.Box(0.0, 1.0, (obs_dim,), np.float32)
+        action_space = gym.spaces.Box(-1.0, 1.0, (4,), np.float32)
+
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        model = _filled(make_ddpg(PolicyDDPG, Spaces(), compose(["method=im_morl"]).method.ddpg, 0), 500)
+        model.train(5, int(model.batch_size))
+        start = time.perf_counter()
+        model.train(updates, int(model.batch_size))
+        update_s = (time.perf_counter() - start) / updates
+    finally:
+        torch.set_num_threads(threads)
+    return {"floor": env_s * 1.15, "learner": env_s * 1.15 + update_s}
+
+
+def run_seconds(cfg: DictConfig, costs: dict[str, float]) -> dict[str, float]:
+    """Projected seconds of one run of each kind at ``cfg``'s budget, every episode at its full length (an upper
+    bound: a TS episode ends at a treasure).  Phase 1: ``cycles x episodes_per_cycle`` practice episodes (a
+    gradient step per control step) and ``cycles x 10 skills x eval_episodes`` evaluation episodes; phase 2:
+    the training and the test episodes (the test phase learns online) for a learner, the test episodes only for
+    a floor or the ceiling."""
+    steps = int(cfg.env.sim.episode_steps)
+    sl, p = cfg.skill_learning, cfg.protocol
+    test = 10 * int(p.test_episodes) * steps
+    out = {"skills": int(sl.cycles) * steps * (int(sl.episodes_per_cycle) * costs["learner"])}
+    out["skills"] += int(sl.cycles) * 10 * int(sl.eval_episodes) * steps * costs["floor"]
+    for name, m in registry().items():
+        if m.role in ("floor", "ceiling"):
+            out[name] = test * costs["floor"]
+        else:
+            out[name] = (int(p.train_episodes) * steps + test) * costs["learner"]
+    return out
+
+
+def _finished_seconds(runs_dir: Path, seeds: int, names: tuple[str, ...], secs: dict[str, float]) -> float:
+    """Projected seconds of the runs already finished under ``runs_dir``."""
+    done = finished_runs(runs_dir / "skills", ("gime", "random"), seeds, "metrics.json") * secs["skills"]
+    for name in names:
+        done += finished_runs(runs_dir / "morl", (name,), seeds, "summary.json") * secs[name]
+    return done
+
+
+def eta_line() -> str:
+    """``; ETA HH:MM (in 1 h 20 min)`` from the projection in :data:`ETA_ENV`: the projected seconds still to
+    run, at the pace of the runs finished since the start ("" without a projection or before a run finished)."""
+    raw = os.environ.get(ETA_ENV)
+    if not raw:
+        return ""
+    e = json.loads(raw)
+    done = _finished_seconds(Path(e["runs_dir"]), int(e["seeds"]), tuple(e["names"]), e["secs"])
+    if done <= e["done_at_start"]:
+        return ""
+    pace = (time.time() - e["start"]) / (done - e["done_at_start"])  # wall seconds per projected core-second
+    left = max(e["total"] - done, 0.0) * pace
+    at = time.strftime("%H:%M", time.localtime(time.time() + left))
+    return f"; ETA {at} (in {left / 3600:.1f} h)"
+
+
 def skills_job(cfg: DictConfig) -> dict:
     from gim.skills.trainer import train_skills
 
     out = train_skills(cfg, progress=False)
     n = finished_runs(Path(cfg.runs_dir) / "skills", ("gime", "random"), int(cfg.budget.seeds), "metrics.json")
     total = 2 * int(cfg.budget.seeds)
-    print(f"[reproduce] phase 1: {n} of {total} skill runs finished", file=sys.stderr)
+    print(f"[reproduce] phase 1: {n} of {total} skill runs finished{eta_line()}", file=sys.stderr)
     return out
 
 
@@ -54,8 +139,14 @@ def morl_job(cfg: DictConfig) -> dict:
     names = swept_methods(extensions=registry()[cfg.method.name].role == "extension")
     n = finished_runs(Path(cfg.runs_dir) / "morl", names, int(cfg.budget.seeds), "summary.json")
     total = len(names) * len(scenarios()) * 2 * int(cfg.budget.seeds)
-    print(f"[reproduce] phase 2: {n} of {total} method runs finished", file=sys.stderr)
+    print(f"[reproduce] phase 2: {n} of {total} method runs finished{eta_line()}", file=sys.stderr)
     return out
+
+
+def projected_cores(launcher: str) -> int:
+    """The processes the launcher runs at once here: joblib's one per core; a cluster launcher's are elsewhere
+    (priced as one here)."""
+    return max(os.cpu_count() or 1, 1) if launcher == "joblib" else 1
 
 
 def reproduce(overrides: list[str], launcher: str = "joblib", extensions: bool = False) -> None:
@@ -71,18 +162,43 @@ def reproduce(overrides: list[str], launcher: str = "joblib", extensions: bool =
         f"phase 2 = {len(names) * len(scenarios()) * 2 * n} runs ({', '.join(names)}) on {', '.join(scenarios())}",
         file=sys.stderr,
     )
-    run_sweep(skills_job, [*common, f"seed={seeds}", "sampler=gime,random"], "reproduce-skills")
-    library = "skills=" + "${runs_dir}/skills/gime/seed${seed}/library"
-    # Hydra sweeps the first override outermost: every seed of one (scenario, group, method) comes together
-    run_sweep(
-        morl_job,
-        [
-            *common,
-            f"scenario={','.join(scenarios())}",  # a partial run has whole (scenario, group) blocks
-            "stationary=true,false",
-            f"method={','.join(names)}",
-            f"seed={seeds}",
-            library,
-        ],
-        "reproduce-morl",
+    secs = run_seconds(cfg, step_costs(cfg))
+    total = 2 * n * secs["skills"] + sum(secs[m] for m in names) * len(scenarios()) * 2 * n
+    runs_dir = Path(cfg.runs_dir)
+    done = _finished_seconds(runs_dir, n, names, secs)
+    cores = projected_cores(launcher)
+    print(
+        f"[reproduce] projected on this machine: at most {total / 3600:.1f} core-hours, {(total - done) / 3600:.1f} "
+        f"still to run: about {(total - done) / 3600 / cores:.1f} h on {cores} cores (every episode at full "
+        f"length; a TS episode ends sooner)",
+        file=sys.stderr,
     )
+    os.environ[ETA_ENV] = json.dumps(
+        {
+            "runs_dir": str(runs_dir),
+            "seeds": n,
+            "names": list(names),
+            "secs": secs,
+            "total": total,
+            "done_at_start": done,
+            "start": time.time(),
+        }
+    )
+    try:
+        run_sweep(skills_job, [*common, f"seed={seeds}", "sampler=gime,random"], "reproduce-skills")
+        library = "skills=" + "${runs_dir}/skills/gime/seed${seed}/library"
+        # Hydra sweeps the first override outermost: every seed of one (scenario, group, method) comes together
+        run_sweep(
+            morl_job,
+            [
+                *common,
+                f"scenario={','.join(scenarios())}",  # a partial run has whole (scenario, group) blocks
+                "stationary=true,false",
+                f"method={','.join(names)}",
+                f"seed={seeds}",
+                library,
+            ],
+            "reproduce-morl",
+        )
+    finally:
+        os.environ.pop(ETA_ENV, None)

@@ -94,3 +94,38 @@ def test_reproduce_counts_only_its_own_methods_and_seeds(tmp_path):
         if "ols" not in rel:
             (tmp_path / rel / "summary.json").write_text("{}")
     assert finished_runs(tmp_path, methods("paper"), 6, "summary.json") == 3
+
+
+def test_reproduce_projects_each_run_from_its_budget_and_this_machines_step_costs():
+    from gim.reproduce import run_seconds
+
+    cfg = compose(["budget=default"])
+    secs = run_seconds(cfg, {"floor": 0.001, "learner": 0.005})
+    # phase 1: 40 cycles x 4 practice episodes x 150 steps at the learner's cost, 40 x 10 skills x 1 evaluation
+    # episode x 150 steps at the floor's
+    assert secs["skills"] == pytest.approx(40 * 4 * 150 * 0.005 + 40 * 10 * 150 * 0.001)
+    # a learner: 100 training and 10 x 10 test episodes (learning online); a floor and the ceiling: the test only
+    assert secs["im_morl"] == pytest.approx((100 + 100) * 150 * 0.005)
+    assert secs["random_actions"] == secs["oracle"] == pytest.approx(100 * 150 * 0.001)
+
+
+def test_reproduce_prints_an_eta_at_the_pace_of_the_runs_finished_since_it_started(tmp_path, monkeypatch):
+    import json
+    import time
+
+    from gim.reproduce import ETA_ENV, eta_line
+
+    secs = {"skills": 100.0, "ols": 50.0}
+    start = time.time() - 300  # started 5 minutes ago
+    state = {"runs_dir": str(tmp_path), "seeds": 2, "names": ["ols"], "secs": secs, "start": start}
+    # 2 skills runs and 4 OLS runs: 400 projected seconds; one skills run was finished before the start
+    monkeypatch.setenv(ETA_ENV, json.dumps({**state, "total": 400.0, "done_at_start": 100.0}))
+    (tmp_path / "skills/gime/seed0").mkdir(parents=True)
+    (tmp_path / "skills/gime/seed0/metrics.json").write_text("{}")
+    assert eta_line() == ""  # nothing finished since the start: no pace yet
+    (tmp_path / "morl/ts/stationary/ols/seed0").mkdir(parents=True)
+    (tmp_path / "morl/ts/stationary/ols/seed0/summary.json").write_text("{}")
+    # 50 projected seconds in 300 s of wall time: the 250 left take 1500 s = 0.4 h
+    assert eta_line().endswith("(in 0.4 h)")
+    monkeypatch.delenv(ETA_ENV)
+    assert eta_line() == ""

@@ -77,8 +77,8 @@ def test_every_method_meets_the_same_layouts_and_spends_the_whole_training_budge
 
 
 def test_the_training_blocks_are_the_same_for_every_method_and_the_last_may_be_short():
-    cfg = compose(["budget=default"])
-    assert train_block_sizes(cfg) == [10] * 24
+    assert train_block_sizes(compose(["budget=default"])) == [5] * 20
+    assert train_block_sizes(compose(["budget=long"])) == [10] * 24
     cfg = compose(["protocol.train_episodes=23", "protocol.episodes_per_preference=4", "protocol.preference_step=1"])
     assert train_block_sizes(cfg) == [4, 4, 4, 4, 4, 3]
 
@@ -87,7 +87,7 @@ def test_the_training_blocks_are_the_same_for_every_method_and_the_last_may_be_s
     "overrides, message",
     [
         (
-            ["budget=default", "protocol.train_episodes=40", "protocol.episodes_per_preference=8"],
+            ["budget=long", "protocol.train_episodes=40", "protocol.episodes_per_preference=8"],
             "5 training blocks (40 episodes / 8 per block) are too few: the preference explorer has 11 candidate "
             "preferences and needs at least 22 blocks",
         ),
@@ -103,7 +103,7 @@ def test_a_budget_too_small_for_a_method_is_refused_before_anything_runs(tmp_pat
 
 
 def test_every_shipped_budget_lets_the_explorer_choose():
-    for budget in ("smoke", "default", "paper"):
+    for budget in ("smoke", "default", "long", "paper"):
         cfg = compose([f"budget={budget}"])
         arms = round(1 / float(cfg.protocol.preference_step)) + 1
         assert len(train_block_sizes(cfg)) >= 2 * arms, budget
@@ -165,12 +165,13 @@ def test_one_rule_for_all_names_every_rule_that_differs_from_the_paper():
 
 def test_layouts_move_every_four_training_blocks_at_every_budget():
     """The paper's regime: 25 % of the objects every 100 episodes with 25-episode blocks, 4 blocks between moves."""
-    for budget in ("smoke", "default", "paper"):
+    for budget in ("smoke", "default", "long", "paper"):
         cfg = compose([f"budget={budget}"])
         assert int(cfg.env.nonstationary.every_episodes) == 4 * int(cfg.protocol.episodes_per_preference)
     assert int(compose(["budget=paper"]).env.nonstationary.every_episodes) == 100
-    assert int(compose(["budget=default"]).env.nonstationary.every_episodes) == 40
-    cfg = compose(["budget=default", "protocol.blocks_between_moves=2"])
+    assert int(compose(["budget=default"]).env.nonstationary.every_episodes) == 20
+    assert int(compose(["budget=long"]).env.nonstationary.every_episodes) == 40
+    cfg = compose(["budget=long", "protocol.blocks_between_moves=2"])
     assert int(cfg.env.nonstationary.every_episodes) == 20
     assert int(compose(["env.nonstationary.every_episodes=30"]).env.nonstationary.every_episodes) == 30
 

@@ -1,5 +1,6 @@
 # @package _global_
-# the comparison at a size this 2-core machine can run (README: budgets and timings)
+# the whole `make reproduce` within 12 core-hours on this 2-core machine (README: budgets and timings;
+# `gim bench price`).  budget=long is the one at which every learner beat both floors on TS stationary
 budget:
   name: default
   bench_steps: 2000
@@ -12,7 +13,8 @@ skill_learning:
   ddpg:
     buffer_size: 30000
 protocol:
-  train_episodes: 240    # IM-MORL's share of treasure-reaching episodes on TS rose over 240 episodes (40 were too few)
+  train_episodes: 100    # the test phase (100 episodes, learning online) is half a run's cost: see README
   test_episodes: 10      # per test preference: the noise study (docs/results.md) asks for at least 10
-  episodes_per_preference: 10   # 24 blocks: at least twice the explorer's 11 candidates, every TLO threshold trained
-  eval_episodes: 2       # OLS's and TLO's value estimates: the last 2 of each 10-episode training block
+  episodes_per_preference: 5   # 20 blocks: over twice the explorer's 6 candidates, every TLO threshold trained
+  eval_episodes: 1       # OLS's and TLO's value estimates: the last episode of each 5-episode block
+  preference_step: 0.2   # the explorer's candidates w1 in {0, 0.2, ..., 1} (6): 12 blocks let it choose
