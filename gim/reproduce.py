@@ -107,8 +107,11 @@ def eta_line() -> str:
     raw = os.environ.get(ETA_ENV)
     if not raw:
         return ""
-    e = json.loads(raw)
-    done = _finished_seconds(Path(e["runs_dir"]), int(e["seeds"]), tuple(e["names"]), e["secs"])
+    try:
+        e = json.loads(raw)
+        done = _finished_seconds(Path(e["runs_dir"]), int(e["seeds"]), tuple(e["names"]), e["secs"])
+    except (OSError, ValueError, KeyError, TypeError):  # a progress line never stops a finished run's job
+        return ""
     if done <= e["done_at_start"]:
         return ""
     pace = (time.time() - e["start"]) / (done - e["done_at_start"])  # wall seconds per projected core-second
