@@ -573,6 +573,11 @@ def check_values(cfg: DictConfig) -> None:
             raise UserError(f"{key} must be at least 0 (got {value})")
     if not 0 < float(cfg.env.nonstationary.fraction) <= 1:
         raise UserError(f"env.nonstationary.fraction must be in (0, 1] (got {cfg.env.nonstationary.fraction})")
+    if "runs_dir" in cfg and not str(cfg.runs_dir).strip():
+        raise UserError("runs_dir must not be empty (it would write into the current folder)")
+    from gim.ranges import check_ranges
+
+    check_ranges(OmegaConf.to_container(cfg, resolve=True))
 
 
 def to_object(node: Any) -> Any:

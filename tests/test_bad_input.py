@@ -107,6 +107,88 @@ CASES = [
         ["morl", "run", "method.critic=discrete"],
         "gim: error: bad value 'discrete' for method.c",
     ),
+    # every numeric key has a range (gim/ranges.py), checked before anything runs
+    ("control period 0", ["morl", "run", "env.sim.control_period=0"], "gim: error: env.sim.control_period must be "),
+    (
+        "control period nan",
+        ["morl", "run", "env.sim.control_period=nan"],
+        "gim: error: env.sim.control_period must be ",
+    ),
+    (
+        "batch of 0",
+        ["morl", "run", "method.ddpg.batch_size=0"],
+        "gim: error: method.ddpg.batch_size must be at least 1",
+    ),
+    (
+        "negative lr",
+        ["morl", "run", "method.ddpg.learning_rate=-1"],
+        "gim: error: method.ddpg.learning_rate must be pos",
+    ),
+    ("empty runs_dir", ["morl", "run", "runs_dir="], "gim: error: runs_dir must not be empty"),
+    (
+        "tau 0",
+        ["morl", "run", "method=ols", "method.ddpg.tau=0"],
+        "gim: error: method.ddpg.tau must be in (0, 1] (got 0)",
+    ),
+    (
+        "gamma above 1",
+        ["skills", "train", "skill_learning.ddpg.gamma=1.5"],
+        "gim: error: skill_learning.ddpg.gamma must",
+    ),
+    (
+        "a layer of 0 units",
+        ["morl", "run", "method.ddpg.net_arch=[400,0]"],
+        "gim: error: method.ddpg.net_arch (each el",
+    ),
+    (
+        "probability 2",
+        ["morl", "run", "scenario=rg", "scenario.attack_probability=2"],
+        "gim: error: scenario.attack_probability must be in [0, 1] (got 2)",
+    ),
+    ("camera of 0 pixels", ["envs", "show", "env.camera.size=0"], "gim: error: env.camera.size must be at least 1"),
+    ("sampler lr inf", ["skills", "train", "sampler.lr=inf"], "gim: error: sampler.lr must be finite (got inf)"),
+    (
+        "dropout 1",
+        ["morl", "run", "method.explorer.dropout=1"],
+        "gim: error: method.explorer.dropout must be in [0, 1)",
+    ),
+    (
+        "negative noise",
+        ["morl", "run", "method.ddpg.ou_sigma=-0.1"],
+        "gim: error: method.ddpg.ou_sigma must be at least",
+    ),
+    ("fov 180", ["envs", "show", "env.camera.fov_deg=180"], "gim: error: env.camera.fov_deg must be in (0, 180)"),
+    (
+        "a fire that rewards",
+        ["morl", "run", "scenario=sar", "scenario.fire_penalty=5"],
+        "gim: error: scenario.fire_penalty must be at most 0",
+    ),
+    (
+        "a preference outside [0, 1]",
+        ["morl", "run", "protocol.test_preferences=[[1.5,-0.5]]"],
+        "gim: error: protocol.test_preferences (each element) must be in [0, 1] (got 1.5)",
+    ),
+    (
+        "negative victims",
+        ["morl", "run", "scenario=sar", "scenario.victims=-1"],
+        "gim: error: scenario.victims must be",
+    ),
+    ("skills of 0 steps", ["morl", "run", "method.skill_steps=0"], "gim: error: method.skill_steps must be at least 1"),
+    (
+        "a drift test that never fires",
+        ["morl", "run", "method=gim_morl_drift", "method.drift.adwin_delta=0"],
+        "gim: error: method.drift.adwin_delta must be in (0, 1]",
+    ),
+    ("Q discount 1", ["skills", "train", "sampler.q_gamma=1"], "gim: error: sampler.q_gamma must be in [0, 1)"),
+    ("skill buffer 0", ["skills", "train", "skill_learning.ddpg.buffer_size=0"], "gim: error: skill_learning.ddpg.buf"),
+    ("negative arena", ["envs", "show", "env.arena.size=-6"], "gim: error: env.arena.size must be positive (got -6)"),
+    ("no motor force", ["morl", "run", "env.robot.f_max=0"], "gim: error: env.robot.f_max must be positive (got 0)"),
+    (
+        "infinite wheels",
+        ["envs", "show", "env.robot.wheel_speed_max=inf"],
+        "gim: error: env.robot.wheel_speed_max must",
+    ),
+    ("sub-steps 0", ["morl", "run", "env.sim.substeps=0"], "gim: error: env.sim.substeps must be at least 1 (got 0)"),
     (
         "the removed update-rate key",
         ["morl", "run", "budget.atomic_train_freq=5"],
@@ -150,3 +232,74 @@ def test_a_bad_input_is_one_line_exit_code_2_and_nothing_written(monkeypatch, ca
     assert len(lines) == 1 and lines[0].startswith(message), lines
     assert "Traceback" not in err
     assert not runs.exists() and not (tmp_path / "out").exists() and not (tmp_path / "show").exists()
+
+
+def test_every_numeric_key_of_every_config_has_a_range():
+    """A new numeric key without a range in gim/ranges.py fails here (every method, scenario, budget, sampler)."""
+    from omegaconf import OmegaConf
+
+    from gim.config import compose
+    from gim.envs.scenarios import scenarios
+    from gim.morl.methods import methods
+    from gim.ranges import numeric_leaves, range_of
+
+    seen, missing = set(), set()
+    combos = [[f"method={m}", f"scenario={s}"] for m in methods() for s in [*scenarios(), "arena"]]
+    combos += [[f"budget={b}"] for b in ("smoke", "default", "long", "paper")]
+    combos += [[f"sampler={s}"] for s in ("gime", "random")]
+    for overrides in combos:
+        for key, _ in numeric_leaves(OmegaConf.to_container(compose(overrides), resolve=True)):
+            seen.add(key)
+            if range_of(key) is None:
+                missing.add(key)
+    assert not missing
+    assert {"method.ddpg.learning_rate", "env.sim.control_period", "scenario.victims", "seed"} <= seen
+
+
+def test_a_range_refusal_names_the_key_and_the_value():
+    from gim.errors import UserError
+    from gim.ranges import check_ranges
+
+    check_ranges({"method": {"ddpg": {"tau": 1.0, "net_arch": [4, 4]}}, "flag": True})  # in range; bools skipped
+    with pytest.raises(UserError, match=r"^method\.ddpg\.tau must be in \(0, 1\] \(got 1\.5\)$"):
+        check_ranges({"method": {"ddpg": {"tau": 1.5}}})
+    with pytest.raises(UserError, match=r"^extra\.key must be finite \(got nan\)$"):
+        check_ranges({"extra": {"key": float("nan")}})  # no range known: finite is still required
+
+
+@pytest.mark.parametrize(
+    "edit, message",
+    [
+        (lambda m: m.update(skills=m["skills"][:3]), "its skill list does not match its checksum"),
+        (lambda m: m.update(skills=[]), "its skill list does not match its checksum"),
+        (
+            lambda m: m.update(skills=m["skills"][:3], skills_sha256=skills_checksum_of(m["skills"][:3])),
+            "lacks turn_left, quick_forward",
+        ),
+        (
+            lambda m: m.update(skills=[*m["skills"], "move_forward"], skills_sha256=None),
+            "lists move_forward more than once",
+        ),
+        (lambda m: (m.update(skills=[*m["skills"][:9], "fly"]), m.pop("skills_sha256")), "lists unknown skills fly"),
+    ],
+    ids=["3 of 10, checksum kept", "no skills", "3 of 10, checksum redone", "a skill twice", "an unknown skill"],
+)
+def test_a_library_whose_skill_list_was_edited_is_refused(tmp_path, edit, message):
+    from gim.errors import UserError
+    from gim.skills.library import MANIFEST, SkillLibrary
+
+    constant_library(tmp_path)
+    path = tmp_path / "lib" / MANIFEST
+    manifest = json.loads(path.read_text())
+    edit(manifest)
+    if manifest.get("skills_sha256", "") is None:
+        manifest["skills_sha256"] = skills_checksum_of(manifest["skills"])
+    path.write_text(json.dumps(manifest))
+    with pytest.raises(UserError, match=message):
+        SkillLibrary.load(tmp_path / "lib")
+
+
+def skills_checksum_of(names):
+    from gim.skills.library import skills_checksum
+
+    return skills_checksum(list(names))

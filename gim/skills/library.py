@@ -36,6 +36,36 @@ def actor_network(obs_dim: int, act_dim: int, net_arch: list[int]) -> nn.Sequent
     return nn.Sequential(*layers)
 
 
+def skills_checksum(names: list[str]) -> str:
+    """The manifest's checksum of its skill list (order included): a hand-edited list no longer matches."""
+    import hashlib
+
+    return hashlib.sha256("\n".join(names).encode()).hexdigest()
+
+
+def check_skill_list(folder: Path, names: list[str], stored: set[str]) -> None:
+    """A library holds the paper's skill table, each skill once, and its weights hold exactly those skills
+    (UserError, one line)."""
+    from gim.skills.rewards import SKILL_NAMES
+
+    repeated = sorted({n for n in names if names.count(n) > 1})
+    if repeated:
+        raise UserError(f"skill library {folder} lists {', '.join(repeated)} more than once")
+    unknown = [n for n in names if n not in SKILL_NAMES]
+    if unknown:
+        raise UserError(
+            f"skill library {folder} lists unknown skills {', '.join(unknown)}; valid: {', '.join(SKILL_NAMES)}"
+        )
+    missing = [n for n in SKILL_NAMES if n not in names]
+    if missing:
+        raise UserError(f"skill library {folder} lacks {', '.join(missing)} of the skill table (it lists {len(names)})")
+    extra = sorted(stored - set(names))
+    if extra:
+        raise UserError(
+            f"skill library {folder}: its weights hold skills its manifest does not list ({', '.join(extra)})"
+        )
+
+
 def _sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
@@ -114,6 +144,7 @@ class SkillLibrary:
             },
             "network": {"kind": "ddpg-actor", "net_arch": list(net_arch), "activation": "relu", "output": "tanh"},
             "weights": {"file": WEIGHTS, "sha256": _sha256(weights)},
+            "skills_sha256": skills_checksum(list(actors)),
             "config": config,
             "metrics": metrics,
         }
@@ -149,10 +180,13 @@ class SkillLibrary:
             raise UserError(f"skill library {folder} lacks its weights file {wfile.name}")
         if _sha256(wfile) != expected:
             raise UserError(f"corrupt skill library {folder}: {wfile.name} does not match its checksum")
+        if "skills_sha256" in manifest and manifest["skills_sha256"] != skills_checksum(names):
+            raise UserError(f"corrupt skill library {folder}: its skill list does not match its checksum")
         try:
             tensors = load_file(str(wfile))
         except (SafetensorError, OSError, ValueError) as exc:
             raise UserError(f"corrupt skill library weights {wfile}: {exc}") from exc
+        check_skill_list(folder, names, {k.split(".", 1)[0] for k in tensors})
         actors = {}
         for name in names:
             net = actor_network(obs_dim, act_dim, arch)
