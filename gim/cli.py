@@ -259,7 +259,9 @@ def morl_run(overrides: Overrides = None, multirun: Multirun = False) -> None:
 
     overrides = list(overrides or [])
     if multirun:
-        run_sweep(_morl_job, overrides, "morl-sweep")
+        from gim.morl.protocol import sweep_preflight
+
+        run_sweep(_morl_job, overrides, "morl-sweep", sweep_preflight())
         return
     s = run_single(_morl_job, overrides)
     typer.echo(

@@ -219,7 +219,9 @@ def _adam(opt, grads: list) -> None:
     the per-step grouping, hooks and ``.grad`` writes; any other optimiser, or a fused one before its state
     exists, gets the gradients in ``.grad`` and its own ``step()``."""
     group = opt.param_groups[0]
-    if not (type(opt) is th.optim.Adam and group.get("fused") and len(opt.param_groups) == 1 and opt.state):
+    plain = not any(group.get(k) for k in ("amsgrad", "maximize", "capturable", "differentiable", "foreach"))
+    direct = type(opt) is th.optim.Adam and group.get("fused") and plain and not group.get("decoupled_weight_decay")
+    if not (direct and len(opt.param_groups) == 1 and opt.state):
         for p, g in grads:
             p.grad = g
         opt.step()

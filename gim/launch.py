@@ -20,7 +20,7 @@ from omegaconf import DictConfig, OmegaConf
 from gim.config import compose, config_dir, register_configs
 from gim.errors import UserError
 
-MAX_VALIDATED = 200
+MAX_VALIDATED = 100_000  # combinations checked before a sweep starts (a guard against a runaway product)
 
 
 def expand_sweep(overrides: list[str]) -> list[list[str]]:
@@ -43,17 +43,81 @@ def expand_sweep(overrides: list[str]) -> list[list[str]]:
     return [list(c) for c in itertools.islice(itertools.product(*choices), MAX_VALIDATED)]
 
 
+def launcher_of(overrides: list[str]) -> str | None:
+    """The ``hydra/launcher=NAME`` of a sweep's overrides, or None."""
+    for o in overrides:
+        if o.startswith("hydra/launcher="):
+            return o.split("=", 1)[1]
+    return None
+
+
+def check_launcher(name: str | None) -> None:
+    """Refuse a launcher Hydra does not have (one line), before a parent MLflow run is opened."""
+    if name is None:
+        return
+    from hydra import initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+
+    register_configs()
+    GlobalHydra.instance().clear()
+    try:
+        with initialize_config_dir(config_dir=str(config_dir()), version_base="1.3"):
+            options = GlobalHydra.instance().config_loader().get_group_options("hydra/launcher")
+    finally:
+        GlobalHydra.instance().clear()
+    if name not in options:
+        raise UserError(f"unknown launcher '{name}'; valid choices: {', '.join(options)}")
+
+
+def validated_sweep(combos: list[list[str]], preflight: Callable[[DictConfig], None] | None) -> list[DictConfig]:
+    """Every job of a sweep checked before the first runs: each combination composed (the seeds of one
+    otherwise equal combination share one composition, each seed checked as an integer of at least 0, unless a
+    value interpolates), and
+    ``preflight`` (what a job checks at its start: budget, skill library...) on each distinct composition."""
+    from gim.errors import UserError as _UserError
+
+    by_rest: dict[tuple[str, ...], list[str]] = {}
+    for combo in combos:
+        seeds = [o for o in combo if o.startswith("seed=")]
+        rest = tuple(o for o in combo if not o.startswith("seed="))
+        if any("${" in o for o in rest):  # a value may depend on the seed (skills=.../seed${seed}/...)
+            by_rest.setdefault(tuple(combo), []).append("")
+            continue
+        by_rest.setdefault(rest, []).extend(seeds or [""])
+    cfgs = []
+    for rest, seeds in by_rest.items():
+        first = [*rest, seeds[0]] if seeds[0] else list(rest)
+        cfg = compose(first)
+        for seed in seeds[1:]:
+            if not seed:
+                continue  # the same combination again (no seed in it)
+            value = seed.split("=", 1)[1]
+            if not value.isdigit():
+                compose([*rest, seed])  # the composition's own one-line refusal
+                raise _UserError(f"seed must be a non-negative integer (got {value})")
+        if preflight is not None:
+            preflight(cfg)
+        cfgs.append(cfg)
+    return cfgs
+
+
 def run_single(task: Callable[[DictConfig], Any], overrides: list[str]) -> Any:
     """Compose, validate and run one job in this process."""
     return task(compose(overrides))
 
 
-def run_sweep(task: Callable[[DictConfig], Any], overrides: list[str], sweep_name: str) -> None:
-    """Validate every combination, open a parent MLflow run, then let Hydra's launcher run the jobs."""
+def run_sweep(
+    task: Callable[[DictConfig], Any],
+    overrides: list[str],
+    sweep_name: str,
+    preflight: Callable[[DictConfig], None] | None = None,
+) -> None:
+    """Validate every job (composition, the launcher, ``preflight``), open a parent MLflow run, then let Hydra's
+    launcher run the jobs."""
     import hydra
 
-    combos = expand_sweep(overrides)
-    cfgs = [compose(c) for c in combos]
+    check_launcher(launcher_of(overrides))
+    cfgs = validated_sweep(expand_sweep(overrides), preflight)
     first = cfgs[0]
     register_configs()
 

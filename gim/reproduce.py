@@ -26,6 +26,7 @@ from gim.config import compose
 from gim.envs.scenarios import scenarios
 from gim.launch import run_sweep
 from gim.morl.methods import methods, registry
+from gim.morl.protocol import sweep_preflight
 
 
 def finished_runs(runs_dir: str | Path, kinds: tuple[str, ...], seeds: int, marker: str) -> int:
@@ -39,20 +40,21 @@ def finished_runs(runs_dir: str | Path, kinds: tuple[str, ...], seeds: int, mark
 ETA_ENV = "GIM_REPRODUCE_ETA"
 
 
-def step_costs(cfg: DictConfig, steps: int = 300, updates: int = 40) -> dict[str, float]:
+def step_costs(overrides: list[str], steps: int = 300, updates: int = 40) -> dict[str, float]:
     """Seconds per control step on this machine, one thread, measured in a few seconds: a floor's step (the env
-    step plus an actor forward, about 15 % of a step) and a learner's (that plus one gradient step of phase 2's
-    DDPG on a filled buffer: every learner makes one per control step).  Every learner is priced at the
-    atomic learners' step; HDDPG's critic over the skills is cheaper, so that is an upper bound for GIM-MORL."""
+    step plus an actor forward, about 15 % of a step); a learner's (that plus one gradient step of phase 2's
+    DDPG on a filled buffer: every learner makes one per control step); TLO's (its vector critic's update); the
+    ceiling's (its planner on SAR).  SB3's work around a step is not in it, so the projection is "about"."""
     import gymnasium as gym
     import numpy as np
     import torch
 
-    from gim.bench import _filled, env_steps_per_second
+    from gim.bench import _filled, env_steps_per_second, oracle_step_seconds
     from gim.ddpg import PolicyDDPG, make_ddpg
     from gim.envs import make_env
+    from gim.morl.methods.tlo import TLODDPG
 
-    env = make_env(compose([f"seed={int(cfg.seed)}", "scenario=ts"]))
+    env = make_env(compose([*overrides, "scenario=ts"]))
     env_s = 1.0 / env_steps_per_second(env, steps)
     obs_dim = int(env.observation_space.shape[0])
     env.close()
@@ -64,19 +66,25 @@ def step_costs(cfg: DictConfig, steps: int = 300, updates: int = 40) -> dict[str
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
     try:
-        model = _filled(make_ddpg(PolicyDDPG, Spaces(), compose(["method=im_morl"]).method.ddpg, 0), 500)
-        model.train(5, int(model.batch_size))
-        start = time.perf_counter()
-        model.train(updates, int(model.batch_size))
-        update_s = (time.perf_counter() - start) / updates
+        d = compose([*overrides, "method=im_morl"]).method.ddpg
+        model = _filled(make_ddpg(PolicyDDPG, Spaces(), d, 0), 500)
+        tlo = _filled(make_ddpg(TLODDPG, Spaces(), d, 0, n_objectives=2), 500, n_objectives=2)
+        secs = []
+        for m in (model, tlo):
+            m.train(5, int(m.batch_size))
+            start = time.perf_counter()
+            m.train(updates, int(m.batch_size))
+            secs.append((time.perf_counter() - start) / updates)
+        oracle_s = oracle_step_seconds(overrides, episodes=1)
     finally:
         torch.set_num_threads(threads)
-    return {"floor": env_s * 1.15, "learner": env_s * 1.15 + update_s}
+    floor = env_s * 1.15
+    return {"floor": floor, "learner": floor + secs[0], "tlo": floor + secs[1], "oracle": oracle_s}
 
 
 def run_seconds(cfg: DictConfig, costs: dict[str, float]) -> dict[str, float]:
-    """Projected seconds of one run of each kind at ``cfg``'s budget, every episode at its full length (an upper
-    bound: a TS episode ends at a treasure).  Phase 1: ``cycles x episodes_per_cycle`` practice episodes (a
+    """Projected seconds of one run of each kind at ``cfg``'s budget, every episode at its full length (a TS
+    episode ends sooner, at a treasure).  Phase 1: ``cycles x episodes_per_cycle`` practice episodes (a
     gradient step per control step) and ``cycles x 10 skills x eval_episodes`` evaluation episodes; phase 2:
     the training and the test episodes (the test phase learns online) for a learner, the test episodes only for
     a floor or the ceiling."""
@@ -86,10 +94,12 @@ def run_seconds(cfg: DictConfig, costs: dict[str, float]) -> dict[str, float]:
     out = {"skills": int(sl.cycles) * steps * (int(sl.episodes_per_cycle) * costs["learner"])}
     out["skills"] += int(sl.cycles) * 10 * int(sl.eval_episodes) * steps * costs["floor"]
     for name, m in registry().items():
-        if m.role in ("floor", "ceiling"):
+        if m.role == "ceiling":
+            out[name] = test * costs["oracle"]
+        elif m.role == "floor":
             out[name] = test * costs["floor"]
         else:
-            out[name] = (int(p.train_episodes) * steps + test) * costs["learner"]
+            out[name] = (int(p.train_episodes) * steps + test) * costs["tlo" if name == "tlo" else "learner"]
     return out
 
 
@@ -165,13 +175,13 @@ def reproduce(overrides: list[str], launcher: str = "joblib", extensions: bool =
         f"phase 2 = {len(names) * len(scenarios()) * 2 * n} runs ({', '.join(names)}) on {', '.join(scenarios())}",
         file=sys.stderr,
     )
-    secs = run_seconds(cfg, step_costs(cfg))
+    secs = run_seconds(cfg, step_costs(overrides))
     total = 2 * n * secs["skills"] + sum(secs[m] for m in names) * len(scenarios()) * 2 * n
     runs_dir = Path(cfg.runs_dir)
     done = _finished_seconds(runs_dir, n, names, secs)
     cores = projected_cores(launcher)
     print(
-        f"[reproduce] projected on this machine: at most {total / 3600:.1f} core-hours, {(total - done) / 3600:.1f} "
+        f"[reproduce] projected on this machine: about {total / 3600:.1f} core-hours, {(total - done) / 3600:.1f} "
         f"still to run: about {(total - done) / 3600 / cores:.1f} h on {cores} cores (every episode at full "
         f"length; a TS episode ends sooner)",
         file=sys.stderr,
@@ -202,6 +212,7 @@ def reproduce(overrides: list[str], launcher: str = "joblib", extensions: bool =
                 library,
             ],
             "reproduce-morl",
+            sweep_preflight(),
         )
     finally:
         os.environ.pop(ETA_ENV, None)

@@ -28,10 +28,15 @@ def stream_seed(*parts: int) -> int:
     return int(np.random.SeedSequence([int(p) for p in parts]).generate_state(1)[0])
 
 
-def config_hash(cfg: DictConfig, keys: tuple[str, ...], **extra: str) -> str:
-    """Hash of the config nodes ``keys`` (resolved against the root) plus ``extra`` strings."""
+def config_hash(cfg: DictConfig, keys: tuple[str, ...], drop: tuple[str, ...] = (), **extra: str) -> str:
+    """Hash of the config nodes ``keys`` (resolved against the root) less the dotted sub-keys ``drop``, plus
+    ``extra`` strings."""
     full = OmegaConf.to_container(cfg, resolve=True)
     part = {k: full[k] for k in keys}
+    for dotted in drop:
+        head, _, tail = dotted.partition(".")
+        if isinstance(part.get(head), dict):
+            part[head] = {k: v for k, v in part[head].items() if k != tail}
     if isinstance(part.get("scenario"), dict):  # the registry's pointer to the class, not a parameter of the world
         part["scenario"] = {k: v for k, v in part["scenario"].items() if k != "target"}
     part.update(extra)

@@ -189,6 +189,23 @@ CASES = [
         "gim: error: env.robot.wheel_speed_max must",
     ),
     ("sub-steps 0", ["morl", "run", "env.sim.substeps=0"], "gim: error: env.sim.substeps must be at least 1 (got 0)"),
+    # a sweep checks every job before the first runs
+    (
+        "a sweep with a bad middle library",
+        ["morl", "run", "-m", "method=gim_morl", "skills=LIB,RUNS/nolib,LIB"],
+        "gim: error: no skill library at RUNS/nolib",
+    ),
+    (
+        "a sweep with a bad middle budget",
+        ["morl", "run", "-m", "method=ols", "protocol.train_episodes=6,5,6"],
+        "gim: error: 5 training blocks",
+    ),
+    (
+        "an unknown launcher",
+        ["morl", "run", "-m", "method=random_actions", "seed=0,1", "hydra/launcher=nope"],
+        "gim: error: unknown launcher 'nope'; valid choices: basic, cluster, joblib",
+    ),
+    ("a sweep's bad seed", ["morl", "run", "-m", "method=random_actions", "seed=0,-1"], "gim: error: seed must be a"),
     (
         "the removed update-rate key",
         ["morl", "run", "budget.atomic_train_freq=5"],

@@ -100,13 +100,16 @@ def test_reproduce_projects_each_run_from_its_budget_and_this_machines_step_cost
     from gim.reproduce import run_seconds
 
     cfg = compose(["budget=default"])
-    secs = run_seconds(cfg, {"floor": 0.001, "learner": 0.005})
+    secs = run_seconds(cfg, {"floor": 0.001, "learner": 0.005, "tlo": 0.006, "oracle": 0.003})
     # phase 1: 40 cycles x 4 practice episodes x 150 steps at the learner's cost, 40 x 10 skills x 1 evaluation
     # episode x 150 steps at the floor's
     assert secs["skills"] == pytest.approx(40 * 4 * 150 * 0.005 + 40 * 10 * 150 * 0.001)
-    # a learner: 100 training and 10 x 10 test episodes (learning online); a floor and the ceiling: the test only
-    assert secs["im_morl"] == pytest.approx((100 + 100) * 150 * 0.005)
-    assert secs["random_actions"] == secs["oracle"] == pytest.approx(100 * 150 * 0.001)
+    # a learner: 88 training and 10 x 10 test episodes (learning online); TLO at its own step; a floor the test
+    # only, the ceiling the test only at its planner's step
+    assert secs["im_morl"] == pytest.approx((88 + 100) * 150 * 0.005)
+    assert secs["tlo"] == pytest.approx((88 + 100) * 150 * 0.006)
+    assert secs["random_actions"] == pytest.approx(100 * 150 * 0.001)
+    assert secs["oracle"] == pytest.approx(100 * 150 * 0.003)
 
 
 def test_reproduce_prints_an_eta_at_the_pace_of_the_runs_finished_since_it_started(tmp_path, monkeypatch):

@@ -77,7 +77,7 @@ def test_every_method_meets_the_same_layouts_and_spends_the_whole_training_budge
 
 
 def test_the_training_blocks_are_the_same_for_every_method_and_the_last_may_be_short():
-    assert train_block_sizes(compose(["budget=default"])) == [5] * 20
+    assert train_block_sizes(compose(["budget=default"])) == [4] * 22
     assert train_block_sizes(compose(["budget=long"])) == [10] * 24
     cfg = compose(["protocol.train_episodes=23", "protocol.episodes_per_preference=4", "protocol.preference_step=1"])
     assert train_block_sizes(cfg) == [4, 4, 4, 4, 4, 3]
@@ -96,9 +96,8 @@ def test_the_training_blocks_are_the_same_for_every_method_and_the_last_may_be_s
     ],
 )
 def test_a_budget_too_small_for_a_method_is_refused_before_anything_runs(tmp_path, overrides, message):
-    cfg = compose([*overrides, "method=ols", f"runs_dir={tmp_path}"])
     with pytest.raises(UserError, match=message.replace("(", r"\(").replace(")", r"\)")):
-        run_protocol(cfg, progress=False)
+        run_protocol(compose([*overrides, "method=ols", f"runs_dir={tmp_path}"]), progress=False)
     assert not (tmp_path / "morl").exists()
 
 
@@ -169,7 +168,7 @@ def test_layouts_move_every_four_training_blocks_at_every_budget():
         cfg = compose([f"budget={budget}"])
         assert int(cfg.env.nonstationary.every_episodes) == 4 * int(cfg.protocol.episodes_per_preference)
     assert int(compose(["budget=paper"]).env.nonstationary.every_episodes) == 100
-    assert int(compose(["budget=default"]).env.nonstationary.every_episodes) == 20
+    assert int(compose(["budget=default"]).env.nonstationary.every_episodes) == 16
     assert int(compose(["budget=long"]).env.nonstationary.every_episodes) == 40
     cfg = compose(["budget=long", "protocol.blocks_between_moves=2"])
     assert int(cfg.env.nonstationary.every_episodes) == 20
@@ -243,3 +242,23 @@ def test_protocol_episodes_share_their_start_and_bookkeeping_sees_the_last_playe
         assert a.unwrapped.layout_moves == 0  # episode 4, the last one played, had none yet
     a.close()
     b.close()
+
+
+def test_default_and_long_share_phase_1_so_their_skill_libraries_are_the_same():
+    """Phase 1 does not move layouts: the move interval (which the budgets differ in) is not in its hash."""
+    from gim.skills.trainer import config_hash
+
+    default, long = compose(["budget=default", "sampler=gime"]), compose(["budget=long", "sampler=gime"])
+    assert default.env.nonstationary.every_episodes != long.env.nonstationary.every_episodes
+    assert config_hash(default) == config_hash(long)
+    assert config_hash(default) != config_hash(compose(["budget=default", "sampler=gime", "env.camera.size=32"]))
+
+
+def test_two_budgets_of_one_name_are_told_apart_by_their_recorded_counts():
+    from gim.evaluation.records import budget_label
+    from gim.morl.protocol import protocol_counts
+
+    new = {"budget": "default", "protocol": protocol_counts(compose(["budget=default"]))}
+    assert budget_label(new) == "default (88 training episodes in blocks of 4, 10 test episodes per preference)"
+    assert budget_label({"budget": "default"}) == "default"  # a record from before the counts: the name only
+    assert budget_label(new) != budget_label({"budget": "default"})

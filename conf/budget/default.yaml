@@ -13,8 +13,7 @@ skill_learning:
   ddpg:
     buffer_size: 30000
 protocol:
-  train_episodes: 100    # the test phase (100 episodes, learning online) is half a run's cost: see README
+  train_episodes: 88     # the test phase (100 episodes, learning online) is over half a run's cost: see README
   test_episodes: 10      # per test preference: the noise study (docs/results.md) asks for at least 10
-  episodes_per_preference: 5   # 20 blocks: over twice the explorer's 6 candidates, every TLO threshold trained
-  eval_episodes: 1       # OLS's and TLO's value estimates: the last episode of each 5-episode block
-  preference_step: 0.2   # the explorer's candidates w1 in {0, 0.2, ..., 1} (6): 12 blocks let it choose
+  episodes_per_preference: 4   # 22 blocks: twice the explorer's 11 candidates, every TLO threshold trained
+  eval_episodes: 1       # OLS's and TLO's value estimates: the last episode of each 4-episode block

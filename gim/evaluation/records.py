@@ -161,6 +161,19 @@ def records_from_mlflow(experiment: str, runs_dir: str, dest: Path) -> Path:
     return dest
 
 
+def budget_label(summary: dict) -> str:
+    """A run's budget as the report compares it: its name and, where recorded, its protocol counts (records
+    from before the counts were recorded show the name only, so they do not mix with newer ones)."""
+    name = str(summary.get("budget", "?"))
+    p = summary.get("protocol")
+    if not isinstance(p, dict):
+        return name
+    return (
+        f"{name} ({p.get('train_episodes')} training episodes in blocks of {p.get('episodes_per_preference')}, "
+        f"{p.get('test_episodes')} test episodes per preference)"
+    )
+
+
 def morl_frame(records: Records) -> pd.DataFrame:
     """One row per phase-2 run: its method, scenario, group, seed, sum of median rewards and test points."""
     rows = []
@@ -171,7 +184,7 @@ def morl_frame(records: Records) -> pd.DataFrame:
                 "scenario": r["scenario"],
                 "group": r["group"],
                 "seed": int(r["seed"]),
-                "budget": r.get("budget", "?"),
+                "budget": budget_label(r),
                 "sum_median": float(np.sum(r["median_scalarised"])),
                 "medians": r["median_scalarised"],
                 "points": np.asarray(r["mean_vector_returns"], dtype=float),

@@ -104,6 +104,13 @@ def train_block_sizes(cfg: DictConfig) -> list[int]:
     return [min(per, total - b * per) for b in range(n)]
 
 
+def protocol_counts(cfg: DictConfig) -> dict:
+    """The protocol's counts a summary records, so that a report can tell two budgets of one name apart."""
+    p = cfg.protocol
+    keys = ("train_episodes", "episodes_per_preference", "eval_episodes", "test_episodes", "preference_step")
+    return {k: p[k] for k in keys}
+
+
 def check_budget(cfg: DictConfig) -> None:
     """Refuse a protocol whose training blocks cannot serve every method's inner schedule (one line)."""
     from gim.morl.explorer import candidate_preferences
@@ -151,6 +158,28 @@ def validate(cfg: DictConfig):
         env.close()
         raise
     return cls, env, library
+
+
+def sweep_preflight():
+    """What a ``gim morl run`` job checks at its start, for a sweep's every job before the first runs (without
+    building an env): the runs folder, the budget against the method's schedule, the skill library (each path
+    loaded once)."""
+    from gim.morl.methods import method_class
+
+    loaded: dict[str, object] = {}
+
+    def check(cfg: DictConfig) -> None:
+        runs.check_writable(cfg.runs_dir)
+        cls = method_class(cfg.method.name)
+        check_budget(cfg)
+        if cls.uses_skills and cfg.skills is not None and "${" not in str(cfg.skills):
+            key = str(cfg.skills)
+            if key not in loaded:
+                from gim.skills.library import SkillLibrary
+
+                loaded[key] = SkillLibrary.load(key)
+
+    return check
 
 
 def run_protocol(cfg: DictConfig, progress: bool = True) -> dict:
@@ -339,6 +368,7 @@ def _finish(cfg: DictConfig, out: Path, rows: list[dict], method, prefs, mlflow_
         "group": group_name(bool(cfg.stationary)),
         "seed": int(cfg.seed),
         "budget": cfg.budget.name,
+        "protocol": protocol_counts(cfg),
         "test_preferences": [p.tolist() for p in prefs],
         "median_scalarised": medians,
         "mean_vector_returns": means,

@@ -41,7 +41,7 @@ CHECKPOINT_FORMAT = 2  # 2: safetensors + JSON + npz (1 was SB3's pickled zips a
 
 def config_hash(cfg: DictConfig) -> str:
     """Hash of the parts of the config that decide a skills run's results."""
-    return runs.config_hash(cfg, ("seed", "sampler", "env", "skill_learning"))
+    return runs.config_hash(cfg, ("seed", "sampler", "env", "skill_learning"), drop=("env.nonstationary",))
 
 
 def run_dir_for(cfg: DictConfig) -> Path:
