@@ -382,7 +382,15 @@ def report(
     target = out or (Path(cfg.runs_dir) / "report")
     check_writable(target, "--out")
     html, mdfile = write_report(md, figs, target)
-    log_statistics(result, target, cfg.experiment, cfg.runs_dir, records.morl)
+    inputs = {
+        "records": experiment and f"mlflow experiment {experiment}" or str(Path(source).resolve()),
+        "compare": ",".join(methods),
+        "seeds": seeds or "as found",
+        "out": str(Path(target).resolve()),
+        "budgets": ",".join(sorted(set(result["df"].budget))) if not result["df"].empty else "n/a",
+        "runs_dir": str(cfg.runs_dir),
+    }
+    log_statistics(result, target, cfg.experiment, cfg.runs_dir, records.morl, inputs)
     typer.echo(f"wrote {html} and {mdfile}")
     for m in result["missing"]:
         typer.echo(f"  missing: {m}")

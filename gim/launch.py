@@ -123,13 +123,13 @@ def run_sweep(
 
     import mlflow
 
-    from gim.tracking import ensure_experiment
+    from gim.tracking import ensure_experiment, provenance
 
     ensure_experiment(first.experiment, first.runs_dir)
     parent = mlflow.start_run(
         experiment_id=mlflow.get_experiment_by_name(first.experiment).experiment_id,
         run_name=sweep_name,
-        tags={"sweep": " ".join(overrides)},
+        tags={"sweep": " ".join(overrides), **provenance()},
     )
     os.environ["GIM_PARENT_RUN_ID"] = parent.info.run_id
     mlflow.end_run()

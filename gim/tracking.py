@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import logging
 import os
 from collections.abc import Iterator, Mapping
@@ -61,6 +62,52 @@ def _store_lock(uri: str) -> Iterator[None]:
             fcntl.flock(f, fcntl.LOCK_UN)
 
 
+@functools.lru_cache(maxsize=1)
+def provenance() -> dict[str, str]:
+    """Tags every MLflow run carries: the package version and, where the code is a git checkout, its commit
+    (MLflow's ``mlflow.source.git.commit``) and whether the tree had uncommitted changes."""
+    import subprocess
+
+    from gim import __version__
+
+    tags = {"gim.version": __version__}
+    here = Path(__file__).resolve().parent
+    try:
+        commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5, cwd=here)
+        if commit.returncode == 0 and commit.stdout.strip():
+            tags["mlflow.source.git.commit"] = commit.stdout.strip()
+            dirty = subprocess.run(
+                ["git", "status", "--porcelain", "--untracked-files=no"],
+                capture_output=True,
+                text=True,
+                timeout=10,
+                cwd=here,
+            )
+            if dirty.returncode == 0:
+                tags["gim.git_dirty"] = "true" if dirty.stdout.strip() else "false"
+    except (OSError, subprocess.SubprocessError):
+        pass
+    return tags
+
+
+#: the config sections each phase's runs log as params (a search on params then finds one phase only)
+PHASE_PARAMS = {
+    "skills": ("experiment", "seed", "sampler", "budget", "compute", "env", "skill_learning"),
+    "morl": (
+        "experiment",
+        "seed",
+        "stationary",
+        "skills",
+        "budget",
+        "compute",
+        "env",
+        "scenario",
+        "method",
+        "protocol",
+    ),
+}
+
+
 def ensure_experiment(name: str, runs_dir: str | Path) -> str:
     """Create the experiment once (safe when several processes start on a fresh store); return its id."""
     import mlflow
@@ -82,12 +129,13 @@ def mlflow_run(
     run_id: str | None = None,
     tags: Mapping[str, str] | None = None,
 ) -> Iterator[Any]:
-    """Start (or resume, given ``run_id``) an MLflow run with the resolved config as params."""
+    """Start (or resume, given ``run_id``) an MLflow run with the resolved config as params (the sections of
+    :data:`PHASE_PARAMS` for the run's ``phase`` tag) and the :func:`provenance` tags."""
     import mlflow
 
     exp_id = ensure_experiment(cfg.experiment, cfg.runs_dir)
     parent = os.environ.get("GIM_PARENT_RUN_ID")
-    all_tags = dict(tags or {})
+    all_tags = {**provenance(), **dict(tags or {})}
     if parent and run_id is None:
         all_tags["mlflow.parentRunId"] = parent
     from gim.errors import Interrupted
@@ -95,7 +143,8 @@ def mlflow_run(
     run = mlflow.start_run(run_id=run_id, experiment_id=exp_id, run_name=run_name, tags=all_tags)
     try:
         if run_id is None:
-            params = flat_params(cfg)
+            keys = PHASE_PARAMS.get(all_tags.get("phase", ""))
+            params = flat_params({k: cfg[k] for k in keys if k in cfg} if keys else cfg)
             items = list(params.items())
             for i in range(0, len(items), 100):
                 mlflow.log_params(dict(items[i : i + 100]))

@@ -185,6 +185,8 @@ def test_floors_decide_whether_a_method_learned_and_stay_out_of_the_papers_famil
 def test_the_report_run_holds_the_statistics_in_mlflow(tmp_path):
     import mlflow
 
+    from gim.evaluation.report import claim_id
+
     runs = tmp_path / "records"
     levels = {"gim_morl": 10.0, "im_morl": 5.0, "ols": 6.0, "tlo": 8.0, "random_skills": 2.0, "random_actions": 1.0}
     _write_records(runs, methods=tuple(levels), seeds=range(10), base=levels)
@@ -207,7 +209,68 @@ def test_the_report_run_holds_the_statistics_in_mlflow(tmp_path):
     verdicts = sorted(v for k, v in tags.items() if k.startswith("verdict/"))
     assert len(verdicts) == len(claims)
     first = claims[0].split(" | ")
-    assert tags["verdict/00"] == f"{first[2]}: {first[0][2:]}"
+    assert tags["verdict/" + claim_id(first[0][2:])] == f"{first[2]}: {first[0][2:]}"
+    assert tags["verdict/stationary_ts/gim_morl_above_im_morl"].endswith(": stationary TS: GIM-MORL above IM-MORL")
+    # the report's inputs as params, the code's provenance as tags
+    assert run.data.params["compare"] == "ols,tlo,im_morl" and run.data.params["seeds"] == "as found"
+    assert run.data.params["records"] == str(runs.resolve()) and run.data.params["budgets"] == "smoke"
+    assert tags["gim.version"] and len(tags["mlflow.source.git.commit"]) == 40
+    # the floor tests: a metric and a table row per method, scenario and group
+    assert m["stationary/ts/tlo/learned"] == 1.0
+    floors = json.loads(
+        open(mlflow.tracking.MlflowClient().download_artifacts(run.info.run_id, "tables/floors.json")).read()
+    )
+    assert len(floors["data"]) == 3 * 2 * 4  # 3 scenarios x 2 groups x the paper's 4 methods
     client = mlflow.tracking.MlflowClient()
     table = json.loads(open(client.download_artifacts(run.info.run_id, "tables/comparisons.json")).read())
     assert len(table["data"]) == 3 * 2 * 2 * 3  # 3 scenarios x 2 groups x 2 metrics x 3 comparators
+
+
+def test_each_report_links_the_runs_it_summarised_without_overwriting_an_earlier_link(tmp_path):
+    """Two reports over the same real smoke runs: each run keeps one tag per report, each report lists the runs,
+    and a phase-2 run logs phase 2's params only, with the code's commit."""
+    import mlflow
+
+    env = dict(os.environ, MLFLOW_TRACKING_URI=f"sqlite:///{tmp_path}/mlflow.db")
+    for seed in (0, 1):
+        done = subprocess.run(
+            [*GIM_CLI, "morl", "run", "method=random_actions", f"seed={seed}", f"runs_dir={tmp_path}"],
+            capture_output=True,
+            text=True,
+            env=env,
+        )
+        assert done.returncode == 0, done.stderr
+    for _ in range(2):
+        assert _report(tmp_path, tmp_path, "--compare", "random-actions").returncode == 0
+    mlflow.set_tracking_uri(f"sqlite:///{tmp_path}/mlflow.db")
+    found = mlflow.search_runs(experiment_names=["gim-morl"], output_format="list")
+    reports = [r for r in found if r.data.tags.get("phase") == "report"]
+    morl = [r for r in found if r.data.tags.get("phase") == "morl"]
+    assert len(reports) == 2 and len(morl) == 2
+    client = mlflow.tracking.MlflowClient()
+    for rep in reports:
+        listed = json.loads(open(client.download_artifacts(rep.info.run_id, "summarised_runs.json")).read())
+        assert sorted(listed["run_ids"]) == sorted(r.info.run_id for r in morl)
+        assert rep.data.tags["gim.summarised_runs"] == "2"
+    for run in morl:
+        links = {k for k, v in run.data.tags.items() if k.startswith("gim.report.") and v == "summarised"}
+        assert links == {f"gim.report.{rep.info.run_id}" for rep in reports}
+        params = run.data.params
+        assert params["method.name"] == "random_actions" and "protocol.train_episodes" in params
+        assert not any(k.startswith(("skill_learning.", "sampler.", "lifelong.")) for k in params)
+        assert len(run.data.tags["mlflow.source.git.commit"]) == 40
+
+
+def test_a_skills_run_logs_phase_1s_params_only(tmp_path):
+    import mlflow
+
+    env = dict(os.environ, MLFLOW_TRACKING_URI=f"sqlite:///{tmp_path}/mlflow.db")
+    args = [*GIM_CLI, "skills", "train", "sampler=random", "skill_learning.cycles=1", f"runs_dir={tmp_path}"]
+    done = subprocess.run(args, capture_output=True, text=True, env=env)
+    assert done.returncode == 0, done.stderr
+    mlflow.set_tracking_uri(f"sqlite:///{tmp_path}/mlflow.db")
+    (run,) = mlflow.search_runs(experiment_names=["gim-morl"], output_format="list")
+    params = run.data.params
+    assert params["sampler.name"] == "random" and params["skill_learning.cycles"] == "1"
+    assert not any(k.startswith(("method.", "scenario.", "protocol.")) or k == "stationary" for k in params)
+    assert run.data.tags["gim.version"] and len(run.data.tags["mlflow.source.git.commit"]) == 40
