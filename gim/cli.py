@@ -394,6 +394,8 @@ def report(
     typer.echo(f"wrote {html} and {mdfile}")
     for m in result["missing"]:
         typer.echo(f"  missing: {m}")
+    for path, why in records.refused:
+        typer.echo(f"  refused: {path}: {why}")
     for c in result["claims"]:
         why = f"; {c['reason']}" if c["reason"] else ""
         typer.echo(f"  {c['verdict']}: {c['claim']} ({c['measured']}{why})")

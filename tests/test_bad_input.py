@@ -64,8 +64,8 @@ CASES = [
     ("--compare empty", ["report", "--runs", "REC", "--compare", ","], "gim: error: --compare is empty"),
     ("--compare unknown", ["report", "--runs", "REC", "--compare", "nsga"], "gim: error: unknown method 'nsga'"),
     ("--seeds malformed", ["report", "--runs", "REC", "--seeds", "0-x"], "gim: error: bad --seeds '0-x'"),
-    ("empty episodes.csv", ["report", "--runs", "EMPTYCSV"], "gim: error: unreadable record"),
-    ("truncated summary.json", ["report", "--runs", "TRUNC"], "gim: error: unreadable record"),
+    ("empty episodes.csv", ["report", "--runs", "EMPTYCSV"], "gim: error: no usable records under EMPTYCSV: 1 refused"),
+    ("truncated summary.json", ["report", "--runs", "TRUNC"], "gim: error: no usable records under TRUNC: 1 refused"),
     ("no records", ["report", "--runs", "RUNS"], "gim: error: no records at"),
     ("no MLflow store", ["report", "--experiment", "nope"], "gim: error: no MLflow experiment 'nope': there is no"),
     ("clip of an unknown kind", ["envs", "show", "--video", "RUNS/clip.avi"], "gim: error: --video RUNS/clip.avi: a"),
@@ -244,7 +244,7 @@ def test_a_bad_input_is_one_line_exit_code_2_and_nothing_written(monkeypatch, ca
     code, out, err = run(monkeypatch, capsys, *args)
     lines = err.strip().splitlines()
     assert code == 2, (out, err)
-    for token in ("FILE", "RUNS", "REC"):
+    for token in ("FILE", "RUNS", "REC", "EMPTYCSV", "TRUNC"):
         message = message.replace(token, fill.get(token, token))
     assert len(lines) == 1 and lines[0].startswith(message), lines
     assert "Traceback" not in err

@@ -274,3 +274,34 @@ def test_a_skills_run_logs_phase_1s_params_only(tmp_path):
     assert params["sampler.name"] == "random" and params["skill_learning.cycles"] == "1"
     assert not any(k.startswith(("method.", "scenario.", "protocol.")) or k == "stationary" for k in params)
     assert run.data.tags["gim.version"] and len(run.data.tags["mlflow.source.git.commit"]) == 40
+
+
+def test_bad_records_are_refused_with_their_reasons_and_the_report_still_builds(tmp_path):
+    runs = tmp_path / "records"
+    _write_records(runs, methods=("gim_morl", "im_morl"), seeds=range(6))
+    ts = runs / "morl" / "ts" / "stationary"
+
+    def edit(method, k, **change):
+        f = ts / method / f"seed{k}" / "summary.json"
+        data = json.loads(f.read_text())
+        data.update(change)
+        f.write_text(json.dumps(data).replace('"NaN-here"', "NaN"))
+
+    edit("gim_morl", 0, median_scalarised=["NaN-here"] + [1.0] * 9)  # a NaN median
+    edit("gim_morl", 1, median_scalarised=[1.0] * 7)  # shortened: 7 medians for 10 preferences
+    edit("im_morl", 2, seed="two")  # a string seed
+    (ts / "im_morl" / "seed3" / "episodes.csv").write_text("phase,scalarised\ntrain,abc\n")  # not a number
+    out = _report(tmp_path, runs, "--compare", "im-morl")
+    assert out.returncode == 0, out.stderr
+    md = (tmp_path / "out" / "report.md").read_text()
+    section = md.split("## Records refused")[1].split("\n## ")[0]
+    rows = [line for line in section.splitlines() if line.startswith("| ") and "/morl/" in line]
+    assert len(rows) == 4
+    why = {
+        line.split(" | ")[0].rsplit("/", 2)[-2] + "/" + line.split(" | ")[0].rsplit("/", 1)[-1]: line for line in rows
+    }
+    assert "not all finite" in why["gim_morl/seed0"]
+    assert "7 medians for 10 test preferences" in why["gim_morl/seed1"]
+    assert "seed is not a whole number" in why["im_morl/seed2"]
+    assert "episodes.csv has a return that is not a number" in why["im_morl/seed3"]
+    assert out.stdout.count("  refused: ") == 4

@@ -28,6 +28,36 @@ class Records:
     skill_curves: pd.DataFrame = field(default_factory=pd.DataFrame)  # sampler, seed, cycle, skill, success
     train_curves: pd.DataFrame = field(default_factory=pd.DataFrame)  # method, scenario, group, seed, episode, ret
     problems: list[str] = field(default_factory=list)
+    refused: list[tuple[str, str]] = field(default_factory=list)  # (record path, why it was not used)
+
+
+def check_summary(data: object) -> dict:
+    """A phase-2 ``summary.json`` as the report reads it, or UserError naming what is wrong: the keys it needs,
+    a whole-number seed, one finite median per test preference, one finite vector return per preference."""
+    needed = ("method", "scenario", "group", "seed", "median_scalarised", "mean_vector_returns")
+    if not isinstance(data, dict) or any(k not in data for k in needed):
+        raise UserError(f"it lacks one of {', '.join(needed)}")
+    for k in ("method", "scenario", "group"):
+        if not isinstance(data[k], str) or not data[k]:
+            raise UserError(f"its {k} is not a name ({data[k]!r})")
+    seed = data["seed"]
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise UserError(f"its seed is not a whole number of at least 0 ({seed!r})")
+    medians, means = data["median_scalarised"], data["mean_vector_returns"]
+    prefs = data.get("test_preferences")
+    n = len(prefs) if isinstance(prefs, list) else None
+    try:
+        m = np.asarray(medians, dtype=float)
+        v = np.asarray(means, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise UserError(f"its medians or vector returns are not numbers ({exc})") from exc
+    if m.ndim != 1 or not len(m) or (n is not None and len(m) != n):
+        raise UserError(f"it has {m.size} medians for {n if n is not None else 'its'} test preferences")
+    if v.ndim != 2 or len(v) != len(m):
+        raise UserError(f"it has {len(v) if v.ndim else 0} vector returns for {len(m)} medians")
+    if not (np.isfinite(m).all() and np.isfinite(v).all()):
+        raise UserError("its medians or vector returns are not all finite (NaN or infinite)")
+    return data
 
 
 def _read_json(path: Path) -> dict:
@@ -87,43 +117,67 @@ def load_records(runs: Path) -> Records:
                             }
                         )
                     )
-    morl, train = [], []
+    morl, train, refused = [], [], []
     for f in sorted(runs.glob("morl/*/*/*/seed*/summary.json")):
-        data = _read_json(f)
-        needed = ("method", "scenario", "group", "seed", "median_scalarised", "mean_vector_returns")
-        if not isinstance(data, dict) or any(k not in data for k in needed):
-            raise UserError(f"unreadable record {f}: it lacks one of {', '.join(needed)}")
+        try:
+            data, curve = _morl_record(f)
+        except UserError as exc:
+            refused.append((str(f.parent), str(exc)))
+            continue
         morl.append(data)
-        ep = _read_csv(f.parent / "episodes.csv", ("phase", "scalarised"))
-        if ep is not None:
-            t = ep[ep.phase == "train"].reset_index(drop=True)
-            # one scalarisation for every method (each trains at preferences of its own choosing): the mean of
-            # the run's test preferences, so that the curves can be compared
-            w = np.mean(np.asarray(data.get("test_preferences") or [[0.5, 0.5]], dtype=float), axis=0)
-            cols = [f"return{i + 1}" for i in range(len(w))]
-            if len(t):
-                vector = all(c in t for c in cols)
-                ret = t[cols].to_numpy(dtype=float) @ w if vector else t.scalarised.to_numpy(dtype=float)
-                train.append(
-                    pd.DataFrame(
-                        {
-                            "method": data["method"],
-                            "scenario": data["scenario"],
-                            "group": data["group"],
-                            "seed": int(data["seed"]),
-                            "episode": np.arange(len(t)),
-                            "ret": ret,
-                        }
-                    )
-                )
+        if curve is not None:
+            train.append(curve)
     if not rows and not morl:
+        if refused:
+            raise UserError(
+                f"no usable records under {runs}: {len(refused)} refused (first: {refused[0][0]}: {refused[0][1]})"
+            )
         raise UserError(f"no records under {runs}: run 'gim skills train' and 'gim morl run' (or make reproduce) first")
     return Records(
         pd.DataFrame(rows, columns=["sampler", "seed", "skill", "success", "exploration"]),
         morl,
         pd.concat(curves, ignore_index=True) if curves else pd.DataFrame(),
         pd.concat(train, ignore_index=True) if train else pd.DataFrame(),
+        refused=refused,
     )
+
+
+def _morl_record(f: Path) -> tuple[dict, pd.DataFrame | None]:
+    """One phase-2 run's summary (checked) and its training curve; UserError with the reason it is refused."""
+    try:
+        data = check_summary(_read_json(f))
+    except UserError as exc:
+        raise UserError(str(exc).removeprefix(f"unreadable record {f}: ")) from exc
+    try:
+        ep = _read_csv(f.parent / "episodes.csv", ("phase", "scalarised"))
+    except UserError as exc:
+        raise UserError(
+            str(exc).replace(f"unreadable record {f.parent / 'episodes.csv'}: ", "its episodes.csv: ")
+        ) from exc
+    if ep is None:
+        return data, None
+    t = ep[ep.phase == "train"].reset_index(drop=True)
+    if not len(t):
+        return data, None
+    # one scalarisation for every method (each trains at preferences of its own choosing): the mean of the run's
+    # test preferences, so that the curves can be compared
+    w = np.mean(np.asarray(data.get("test_preferences") or [[0.5, 0.5]], dtype=float), axis=0)
+    cols = [f"return{i + 1}" for i in range(len(w))]
+    try:
+        ret = t[cols].to_numpy(dtype=float) @ w if all(c in t for c in cols) else t.scalarised.to_numpy(dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise UserError(f"its episodes.csv has a return that is not a number ({exc})") from exc
+    curve = pd.DataFrame(
+        {
+            "method": data["method"],
+            "scenario": data["scenario"],
+            "group": data["group"],
+            "seed": int(data["seed"]),
+            "episode": np.arange(len(t)),
+            "ret": ret,
+        }
+    )
+    return data, curve
 
 
 def records_from_mlflow(experiment: str, runs_dir: str, dest: Path) -> Path:

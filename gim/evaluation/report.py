@@ -349,6 +349,21 @@ def _floor_table(learnt: dict, df: pd.DataFrame, floors: list[str]) -> list[str]
     return md + [""]
 
 
+def refused_section(refused: list[tuple[str, str]]) -> list[str]:
+    """The records the report did not use, each with its reason (none: no section)."""
+    if not refused:
+        return []
+    md = [
+        "## Records refused",
+        "",
+        f"{len(refused)} run record(s) were not used: every number below is made without them.",
+        "",
+        "| record | why |",
+        "| --- | --- |",
+    ]
+    return md + [f"| {path} | {why.replace('|', '/')} |" for path, why in refused] + [""]
+
+
 def interaction_section(summaries: list[dict], labels: dict) -> list[str]:
     """Every method's interaction with the world per run (``summary.json``'s ``env_episodes_used`` and
     ``control_steps_used``): mean over its runs, with the range of control steps."""
@@ -426,6 +441,7 @@ def build_report(
             f"{RULES_VERSION}: {', '.join(sorted(stale))}); their numbers are not the current rules' results"
         )
     md += [""]
+    md += refused_section(records.refused)
     md += interaction_section(records.morl, LABEL)
     md += _phase1(records.skills, records.skill_curves, figs, missing)
     md += check_table(runs)
