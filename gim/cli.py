@@ -559,8 +559,15 @@ def main() -> None:
         sys.exit(2)
     except SystemExit:
         raise
-    except Exception as exc:  # click's own usage errors
+    except Exception as exc:  # a full disk; click's own usage errors
         import click
+
+        from gim.errors import disk_full
+
+        full = disk_full(exc)
+        if full:  # the checkpoint the run wrote last is whole (each is a new folder, its pointer written atomically)
+            typer.echo(f"gim: error: {full}; free space and run the same command again to resume", err=True)
+            sys.exit(2)
 
         if isinstance(exc, click.exceptions.ClickException):
             typer.echo(f"gim: error: {exc.format_message()}", err=True)

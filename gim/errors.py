@@ -22,3 +22,20 @@ class Interrupted(BaseException):
 def raise_interrupted(signum, frame) -> None:
     """A signal handler: SIGINT and SIGTERM become :class:`Interrupted`."""
     raise Interrupted(signum)
+
+
+def disk_full(exc: BaseException) -> str | None:
+    """``"no space left on device writing FILE"`` when ``exc`` (or what caused it) is a full disk: an OSError with
+    ENOSPC, or safetensors' error around one (its message carries the OS error code 28); else None."""
+    import errno
+
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        seen.add(id(exc))
+        if isinstance(exc, OSError) and exc.errno == errno.ENOSPC:
+            return f"no space left on device writing {exc.filename or 'a record'}"
+        text = str(exc)
+        if type(exc).__name__ == "SafetensorError" and ("code: 28" in text or "StorageFull" in text):
+            return "no space left on device writing a checkpoint's tensors"
+        exc = exc.__cause__ or exc.__context__
+    return None

@@ -5,6 +5,7 @@ from __future__ import annotations
 import functools
 import logging
 import os
+import sys
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
@@ -122,6 +123,18 @@ def ensure_experiment(name: str, runs_dir: str | Path) -> str:
         return mlflow.create_experiment(name, artifact_location=str(Path(runs_dir).resolve() / "mlartifacts"))
 
 
+def run_exists(run_id: str) -> bool:
+    """Whether the current MLflow store holds the run ``run_id``."""
+    import mlflow
+    from mlflow.exceptions import MlflowException
+
+    try:
+        mlflow.tracking.MlflowClient().get_run(run_id)
+    except MlflowException:
+        return False
+    return True
+
+
 @contextmanager
 def mlflow_run(
     cfg: DictConfig,
@@ -140,6 +153,15 @@ def mlflow_run(
         all_tags["mlflow.parentRunId"] = parent
     from gim.errors import Interrupted
 
+    if run_id is not None and not run_exists(run_id):
+        # resumed under another store: a new run here, linked to the one the checkpoint names
+        print(
+            f"MLflow run {run_id} is not in the store at {mlflow.get_tracking_uri()}: recording the rest in a new "
+            f"run there, tagged gim.resumed_from={run_id}",
+            file=sys.stderr,
+        )
+        all_tags["gim.resumed_from"] = run_id
+        run_id = None
     run = mlflow.start_run(run_id=run_id, experiment_id=exp_id, run_name=run_name, tags=all_tags)
     try:
         if run_id is None:

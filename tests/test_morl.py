@@ -424,3 +424,36 @@ def test_gim_morl_counts_its_skill_choices_on_its_skill_line(tmp_path, monkeypat
     for phase in ("train", "test"):  # a decision per skill of 5 control steps, the last one maybe shorter
         assert sum(choices[phase].values()) == sum(-(-n // 5) for n in df[df.phase == phase].length)
     assert 0 <= summary["method_metrics"]["hddpg_pre_tanh_abs_mean"] < 3
+
+
+def test_a_run_resumed_under_another_mlflow_store_says_so_and_links_a_new_run(tmp_path):
+    """A checkpoint names an MLflow run the new store does not hold: one line, a new run tagged with the old id,
+    and the same results (the run folder's checkpoint holds every block, so only the records are written again)."""
+    import json
+    import os
+    import subprocess
+
+    import mlflow
+
+    from conftest import GIM_CLI
+
+    args = [*GIM_CLI, "morl", "run", "method=random_actions", f"runs_dir={tmp_path}/runs"]
+    first = subprocess.run(
+        args, capture_output=True, text=True, env=dict(os.environ, MLFLOW_TRACKING_URI=f"sqlite:///{tmp_path}/a.db")
+    )
+    assert first.returncode == 0, first.stderr
+    out = tmp_path / "runs" / "morl" / "ts" / "stationary" / "random_actions" / "seed0"
+    before = json.loads((out / "summary.json").read_text())
+    (out / "summary.json").unlink()  # as if killed just before the run was marked finished
+    again = subprocess.run(
+        args, capture_output=True, text=True, env=dict(os.environ, MLFLOW_TRACKING_URI=f"sqlite:///{tmp_path}/b.db")
+    )
+    assert again.returncode == 0, again.stderr
+    line = next(x for x in again.stderr.splitlines() if x.startswith("MLflow run "))
+    assert f"MLflow run {before['mlflow_run_id']} is not in the store at sqlite:///{tmp_path}/b.db" in line
+    after = json.loads((out / "summary.json").read_text())
+    assert after["median_scalarised"] == before["median_scalarised"]
+    mlflow.set_tracking_uri(f"sqlite:///{tmp_path}/b.db")
+    (run,) = mlflow.search_runs(experiment_names=["gim-morl"], output_format="list")
+    assert run.data.tags["gim.resumed_from"] == before["mlflow_run_id"] and run.info.status == "FINISHED"
+    assert after["mlflow_run_id"] == run.info.run_id

@@ -113,3 +113,45 @@ def test_a_kill_at_the_end_of_a_run_leaves_it_resumable_and_the_rerun_completes_
     assert run.info.status == "FINISHED" and run.data.metrics["sum_of_median_rewards"] == pytest.approx(
         summary["sum_of_median_rewards"]
     )
+
+
+def test_a_full_disk_is_one_line_and_the_last_checkpoint_resumes_exactly(tmp_path, monkeypatch, capsys):
+    """ENOSPC injected into the third checkpoint's replay buffer (a real OSError, as a full disk raises it): one
+    line, exit 2, the checkpoint before it intact; the same command afterwards resumes and gives a clean run's
+    numbers."""
+    import errno
+    import json
+
+    import numpy as np
+
+    from conftest import run_cli
+
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path}/mlflow.db")
+    args = ["morl", "run", "method=im_morl", "protocol.train_episodes=6"]
+    code, _, _ = run_cli(monkeypatch, capsys, *args, f"runs_dir={tmp_path}/clean")
+    assert code == 0
+    clean = json.loads((tmp_path / "clean/morl/ts/stationary/im_morl/seed0/summary.json").read_text())
+
+    real, calls = np.savez, []
+
+    def savez(path, *a, **k):
+        calls.append(path)
+        if len(calls) == 3:
+            raise OSError(errno.ENOSPC, "No space left on device", str(path))
+        return real(path, *a, **k)
+
+    monkeypatch.setattr(np, "savez", savez)
+    code, _, err = run_cli(monkeypatch, capsys, *args, f"runs_dir={tmp_path}/full")
+    lines = err.strip().splitlines()
+    assert code == 2 and lines[-1].startswith(f"gim: error: no space left on device writing {calls[2]}")
+    assert "Traceback" not in err
+    out = tmp_path / "full/morl/ts/stationary/im_morl/seed0"
+    state = json.loads((out / "checkpoint/state.json").read_text())
+    assert state["blocks_done"] == 2 and (out / "checkpoint" / state["method_dir"]).is_dir()
+    assert not (out / "summary.json").exists()
+    monkeypatch.setattr(np, "savez", real)
+    code, _, err = run_cli(monkeypatch, capsys, *args, f"runs_dir={tmp_path}/full")
+    assert code == 0 and "resuming" in err
+    resumed = json.loads((out / "summary.json").read_text())
+    assert resumed["median_scalarised"] == clean["median_scalarised"]
+    assert resumed["mean_vector_returns"] == clean["mean_vector_returns"]
