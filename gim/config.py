@@ -580,6 +580,31 @@ def check_values(cfg: DictConfig) -> None:
     check_ranges(OmegaConf.to_container(cfg, resolve=True))
 
 
+def load_saved_config(path: Path) -> DictConfig:
+    """A run folder's ``config.yaml`` through the CLI's schema: composed afresh from its method, scenario, sampler
+    and budget choices, with the file's values merged on top (so a hand-edited type, an unknown key or an
+    out-of-range value is one line, as on the command line)."""
+    try:
+        saved = OmegaConf.load(path)
+    except (OSError, ValueError) as exc:
+        raise UserError(f"unreadable config {path}: {exc}") from exc
+    if not isinstance(saved, DictConfig):
+        raise UserError(f"unreadable config {path}: not a mapping")
+    choices = []
+    for group in ("method", "scenario", "budget", "sampler"):
+        name = OmegaConf.select(saved, f"{group}.name", default=None)
+        if name is not None:
+            choices.append(f"{group}={name}")
+    base = compose(choices)
+    try:
+        merged = OmegaConf.merge(base, saved)
+    except Exception as exc:  # OmegaConf's validation errors: a value of the wrong type, a key the schema lacks
+        key = getattr(exc, "full_key", None)
+        raise UserError(f"bad config {path}: {key + ': ' if key else ''}{str(exc).splitlines()[0]}") from exc
+    check_values(merged)
+    return merged
+
+
 def to_object(node: Any) -> Any:
     """A config node as its schema dataclass instance."""
     return OmegaConf.to_object(node)

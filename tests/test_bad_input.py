@@ -320,3 +320,29 @@ def skills_checksum_of(names):
     from gim.skills.library import skills_checksum
 
     return skills_checksum(list(names))
+
+
+@pytest.mark.parametrize(
+    "edit, message",
+    [
+        (lambda t: t.replace("episode_steps: 150", "episode_steps: abc"), "bad config .*episode_steps"),
+        (lambda t: t.replace("seed: 0", "seed: -3", 1), "seed must be a non-negative integer"),
+        (lambda t: t.replace("  tau: 0.005", "  tau: 7.0", 1), "method.ddpg.tau must be in"),
+        (lambda t: t + "surprise: 1\n", "bad config .*surprise"),
+        (lambda t: t.replace("name: im_morl", "name: nsga", 1), "unknown method 'nsga'"),
+    ],
+    ids=["a word for a count", "a negative seed", "tau 7", "an unknown key", "an unknown method"],
+)
+def test_a_run_folders_config_is_read_through_the_clis_schema(tmp_path, edit, message):
+    from omegaconf import OmegaConf
+
+    from gim.config import compose, load_saved_config
+    from gim.errors import UserError
+
+    path = tmp_path / "config.yaml"
+    text = OmegaConf.to_yaml(compose(["method=im_morl"]))
+    path.write_text(text)
+    assert load_saved_config(path).method.ddpg.tau == 0.005  # as written, it loads
+    path.write_text(edit(text))
+    with pytest.raises(UserError, match=message):
+        load_saved_config(path)

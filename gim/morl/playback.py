@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
 from gim.errors import UserError
 
@@ -55,8 +55,10 @@ def load_run(folder: str | Path, **overrides: str) -> FinishedRun:
     conf, manifest = folder / "config.yaml", folder / "coverage_set" / "manifest.json"
     if not conf.is_file() or not manifest.is_file():
         raise UserError(f"{folder} holds no finished run (config.yaml and coverage_set/ are written at its end)")
+    from gim.config import load_saved_config
+
+    cfg = load_saved_config(conf)
     try:
-        cfg = OmegaConf.load(conf)
         meta = json.loads(manifest.read_text())
         summary = json.loads((folder / "summary.json").read_text()) if (folder / "summary.json").is_file() else {}
     except (OSError, ValueError) as exc:
