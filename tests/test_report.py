@@ -228,8 +228,10 @@ def test_the_report_run_holds_the_statistics_in_mlflow(tmp_path):
 
 def test_each_report_links_the_runs_it_summarised_without_overwriting_an_earlier_link(tmp_path):
     """Two reports over the same real smoke runs: each run keeps one tag per report, each report lists the runs,
-    and a phase-2 run logs phase 2's params only, with the code's commit."""
+    and a phase-2 run logs phase 2's params only, with the code's commit, and its front metrics."""
     import mlflow
+
+    from gim.evaluation.metrics import front_metrics
 
     env = dict(os.environ, MLFLOW_TRACKING_URI=f"sqlite:///{tmp_path}/mlflow.db")
     for seed in (0, 1):
@@ -259,6 +261,15 @@ def test_each_report_links_the_runs_it_summarised_without_overwriting_an_earlier
         assert params["method.name"] == "random_actions" and "protocol.train_episodes" in params
         assert not any(k.startswith(("skill_learning.", "sampler.", "lifelong.")) for k in params)
         assert len(run.data.tags["mlflow.source.git.commit"]) == 40
+        # the run's front metrics, as MORL-Baselines logs them, from its own test points and the scenario's reference
+        seed = run.data.params["seed"]
+        summary = json.loads((tmp_path / f"morl/ts/stationary/random_actions/seed{seed}/summary.json").read_text())
+        want = front_metrics(
+            np.asarray(summary["mean_vector_returns"]), np.asarray(summary["test_preferences"]), np.array([-151.0, 0.0])
+        )
+        assert {k: run.data.metrics[f"front/{k}"] for k in want} == pytest.approx(want)
+        front = pd.read_csv(tmp_path / f"morl/ts/stationary/random_actions/seed{seed}/front.csv")
+        assert len(front) == 10 and np.allclose(front[["return1", "return2"]], summary["mean_vector_returns"])
 
 
 def test_a_skills_run_logs_phase_1s_params_only(tmp_path):

@@ -85,3 +85,40 @@ def normalised_hypervolumes(points_by_run: dict, reference: np.ndarray) -> dict:
     if total <= 0:
         return {k: 0.0 for k in points_by_run}
     return {k: hypervolume(nondominated(p), reference) / total for k, p in points_by_run.items()}
+
+
+# -- a run's front, as MORL-Baselines logs it (morl_baselines.common.performance_indicators) --------------------
+def front_of(points: np.ndarray) -> np.ndarray:
+    """A run's front: its distinct non-dominated vector returns (MORL-Baselines' ``filter_pareto_dominated``)."""
+    pts = np.atleast_2d(np.asarray(points, dtype=np.float64))
+    if pts.size == 0:
+        return pts
+    return nondominated(np.unique(pts, axis=0))
+
+
+def sparsity(front: np.ndarray) -> float:
+    """PGMORL's sparsity as MORL-Baselines computes it: per objective, the sum of squared gaps between the sorted
+    values, summed over objectives and divided by ``len(front) - 1`` (0 for fewer than 2 points)."""
+    f = np.atleast_2d(np.asarray(front, dtype=np.float64))
+    if len(f) < 2:
+        return 0.0
+    return float(sum(np.sum(np.square(np.diff(np.sort(f[:, d])))) for d in range(f.shape[1])) / (len(f) - 1))
+
+
+def expected_utility(front: np.ndarray, weights: np.ndarray) -> float:
+    """The mean over ``weights`` of the best linear utility ``max_v w . v`` in the front."""
+    f = np.atleast_2d(np.asarray(front, dtype=np.float64))
+    w = np.atleast_2d(np.asarray(weights, dtype=np.float64))
+    return float(np.mean(np.max(w @ f.T, axis=1)))
+
+
+def front_metrics(points: np.ndarray, weights: np.ndarray, reference: np.ndarray) -> dict[str, float]:
+    """Hypervolume (against the scenario's reference point), expected utility over the test preferences, sparsity
+    and cardinality of a run's front."""
+    f = front_of(points)
+    return {
+        "hypervolume": hypervolume(f, reference),
+        "expected_utility": expected_utility(f, weights),
+        "sparsity": sparsity(f),
+        "cardinality": float(len(f)),
+    }

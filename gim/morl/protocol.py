@@ -283,10 +283,12 @@ def _run_protocol(cfg: DictConfig, validated, progress: bool) -> dict:
                     "train_episodes_used": summary["train_episodes_used"],
                     "bookkeeping_episodes": summary["bookkeeping_episodes"],
                     **{f"control_steps/{k}": float(v) for k, v in summary["control_steps_used"].items()},
+                    **{f"front/{k}": float(v) for k, v in summary["front_metrics"].items()},
                     **{k: float(v) for k, v in summary["method_metrics"].items() if np.isfinite(v)},
                 }
             )
             mlflow.log_artifact(str(out / "episodes.csv"))
+            mlflow.log_artifact(str(out / "front.csv"))
             mlflow.log_dict(summary, "summary.json")
             mlflow.log_artifacts(str(out / "coverage_set"), artifact_path="coverage_set")
         # the file that marks the run finished, written last and atomically: a kill before it leaves a run whose
@@ -333,7 +335,7 @@ def _finish(cfg: DictConfig, out: Path, rows: list[dict], method, prefs, mlflow_
     import pandas as pd
     from safetensors.torch import save_file
 
-    from gim.evaluation.metrics import sum_of_median_rewards
+    from gim.evaluation.metrics import front_metrics, sum_of_median_rewards
     from gim.evaluation.rules import rules_of
 
     df = pd.DataFrame(rows)
@@ -362,6 +364,17 @@ def _finish(cfg: DictConfig, out: Path, rows: list[dict], method, prefs, mlflow_
         )
     )
     episodes_used, steps_used = interaction_used(df)
+    front = front_metrics(np.asarray(means), np.asarray(prefs), np.asarray(cfg.scenario.hv_reference, dtype=float))
+    pd.DataFrame(
+        [
+            {
+                "preference": i,
+                **{f"w{j + 1}": float(w) for j, w in enumerate(p)},
+                **{f"return{j + 1}": v for j, v in enumerate(m)},
+            }
+            for i, (p, m) in enumerate(zip(prefs, means, strict=True))
+        ]
+    ).to_csv(out / "front.csv", index=False)
     summary = {
         "method": cfg.method.name,
         "scenario": cfg.scenario.name,
@@ -378,6 +391,7 @@ def _finish(cfg: DictConfig, out: Path, rows: list[dict], method, prefs, mlflow_
         "env_episodes_used": episodes_used,
         "control_steps_used": steps_used,
         "rules": rules_of(cfg),
+        "front_metrics": front,
         "method_metrics": method.run_metrics(),
         "mlflow_run_id": mlflow_run_id,
     }
