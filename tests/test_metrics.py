@@ -4,7 +4,6 @@ import numpy as np
 import pytest
 
 
-
 def test_a_runs_front_metrics_follow_morl_baselines_definitions_on_a_hand_computed_front():
     from gim.evaluation.metrics import expected_utility, front_metrics, front_of, sparsity
 
