@@ -102,6 +102,26 @@ def actor_from_params(params: dict[str, Any]):
     return net
 
 
+def run_skill_line(run: FinishedRun, library) -> list[int]:
+    """The library indices of the run's skill line (HDDPG's action decodes to them): as the run recorded it in
+    ``skill_choices.json``, else as its config makes it (``method.skill_order``)."""
+    f = run.folder / "skill_choices.json"
+    names = None
+    if f.is_file():
+        try:
+            names = json.loads(f.read_text()).get("line")
+        except (OSError, ValueError, AttributeError):
+            names = None
+    if not names:
+        from gim.morl.methods.gim_morl import skill_line
+
+        names = skill_line(run.cfg, library)
+    unknown = [n for n in names if n not in library.names]
+    if unknown:
+        raise UserError(f"{run.folder}: its skill line names skills the library lacks ({', '.join(unknown)})")
+    return [library.names.index(n) for n in names]
+
+
 def first_test_episode(cfg: DictConfig, preference: np.ndarray) -> int:
     """The protocol episode that starts the test block of ``preference`` (the test phase's first otherwise)."""
     train, per = int(cfg.protocol.train_episodes), int(cfg.protocol.test_episodes)
@@ -176,7 +196,8 @@ def show_run(
         if library is not None:
             library.check_spaces(env.observation_space, env.action_space)
             m = cfg.method
-            top = SkillExecution(clip, library, preference, int(m.skill_steps), float(m.ddpg.gamma))
+            line = run_skill_line(run, library)  # the run's own line: its actor's output decodes along it
+            top = SkillExecution(clip, library, preference, int(m.skill_steps), float(m.ddpg.gamma), line)
         else:
             top = clip
         chosen: list[str] = []
@@ -188,7 +209,7 @@ def show_run(
         def caption(action):
             if library is None:
                 return None
-            name = library.names[decode_skill(np.asarray(action).reshape(-1)[0], len(library.names))]
+            name = library.names[top.line[decode_skill(np.asarray(action).reshape(-1)[0], len(top.line))]]
             chosen.append(name)
             return f"skill {len(chosen)}: {name.replace('_', ' ')}"
 
