@@ -165,6 +165,11 @@ def relu_layers(seq: nn.Sequential, last: type | None) -> list[nn.Linear] | None
     return mods[0::2]
 
 
+#: critics whose forward is ``q_networks[0](cat(features, actions))`` (TLO's ``VectorCritic`` splits that output
+#: into one column per objective, which changes no number)
+WRITTEN_OUT_CRITICS = ("ContinuousCritic", "VectorCritic")
+
+
 def mlp_networks(model) -> tuple | None:
     """``(actor, actor target, critic, critic target)`` as lists of ``Linear`` layers when the policy is SB3's
     DDPG MLP (a tanh-squashed ``Actor`` and one Q network over a ``FlattenExtractor`` of a 1-d Box, ReLU
@@ -183,7 +188,7 @@ def mlp_networks(model) -> tuple | None:
         and type(policy.actor_target) is Actor
         and type(policy.actor.features_extractor) is FlattenExtractor
         and critic is not None
-        and type(critic).__name__ == "ContinuousCritic"
+        and type(critic).__name__ in WRITTEN_OUT_CRITICS
         and len(critic.q_networks) == 1
         and type(critic.features_extractor) is FlattenExtractor
         and type(policy.critic_target.features_extractor) is FlattenExtractor
@@ -267,12 +272,22 @@ def _backward(layers: list[nn.Linear], x, outs: list, g, weights: bool) -> tuple
     return grads, g
 
 
-def manual_ddpg_step(model, nets: tuple, d) -> None:
+def ddpg_critic_grad(q, target):
+    """The gradient of ``mse_loss(q, target)`` at ``q``: ``2 (q - y) / n``, as ``mse_loss_backward`` gives it."""
+    return (q - target) * (2.0 / q.numel())
+
+
+def ddpg_actor_grad(q):
+    """The gradient of ``-q.mean()`` at ``q``: ``-1 / n`` everywhere, as the mean's backward gives it."""
+    return th.full_like(q, -1.0 / q.numel())
+
+
+def manual_ddpg_step(model, nets: tuple, d, critic_grad=ddpg_critic_grad, actor_grad=ddpg_actor_grad) -> None:
     """One DDPG gradient step (critic, actor, soft update) written out without autograd: the same products,
     element-wise operations and reductions, in the same order, as :class:`LeanUpdate`'s autograd path, so the
-    same numbers (``tests/test_speed.py`` compares the parameters bit for bit, fused Adam and not).  The MSE
-    loss's gradient ``2 (q - y) / n`` and the actor loss's ``-1 / n`` are what ``mse_loss_backward`` and the
-    mean's backward give."""
+    same numbers (``tests/test_speed.py`` compares the parameters bit for bit, fused Adam and not).  The losses
+    enter through their gradients at the critic's output: ``critic_grad(q, target)`` (DDPG's MSE by default)
+    and ``actor_grad(q)`` (DDPG's ``-mean Q``; TLO passes its thresholded objective's)."""
     actor, actor_target, critic, critic_target = nets
     discounts = d.discounts if d.discounts is not None else model.gamma
     obs = d.observations
@@ -282,14 +297,13 @@ def manual_ddpg_step(model, nets: tuple, d) -> None:
         target = d.rewards + (1 - d.dones) * discounts * next_q
         x = th.cat([obs, d.actions], dim=1)
         outs = _forward(critic, x)
-        g = (outs[-1] - target) * (2.0 / outs[-1].numel())
-        grads, _ = _backward(critic, x, outs, g, weights=True)
+        grads, _ = _backward(critic, x, outs, critic_grad(outs[-1], target), weights=True)
         _adam(model.critic.optimizer, grads)
         a_outs = _forward(actor, obs)
         action = th.tanh(a_outs[-1])
         x = th.cat([obs, action], dim=1)
         outs = _forward(critic, x)
-        _, g = _backward(critic, x, outs, th.full_like(outs[-1], -1.0 / outs[-1].numel()), weights=False)
+        _, g = _backward(critic, x, outs, actor_grad(outs[-1]), weights=False)
         g = th.ops.aten.tanh_backward(g[:, obs.shape[1] :], action)
         grads, _ = _backward(actor, obs, a_outs, g, weights=True)
         _adam(model.actor.optimizer, grads)

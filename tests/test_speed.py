@@ -268,3 +268,33 @@ def test_the_update_floor_counts_every_product_of_a_ddpg_update():
     assert len(g) == 15 + 5 + 3 + 5
     assert ((64, 148), (148, 400)) in g and ((148, 64), (64, 400)) in g and ((64, 400), (400, 148)) in g
     assert all(a[1] == b[0] for a, b in g)  # every product is well-formed
+
+
+@pytest.mark.parametrize("threshold", [0.0, 1e9])  # the primary objective clamped, and never clamped
+def test_tlos_written_out_step_gives_its_autograd_steps_parameters_bit_for_bit(threshold):
+    """TLO's update (vector critic, thresholded actor objective) written out against its autograd path, from the
+    same parameters and the same sampled batches, with fused Adam (the default)."""
+    import gymnasium as gym
+
+    from gim.bench import _filled
+    from gim.ddpg import mlp_networks
+    from gim.morl.methods.tlo import TLODDPG
+
+    class Spaces(gym.Env):
+        observation_space = gym.spaces.Box(0.0, 1.0, (12,), np.float32)
+        action_space = gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
+
+    d = compose(["method=tlo", "method.ddpg.net_arch=[16,16]", "method.ddpg.learning_starts=0"]).method.ddpg
+    models = []
+    for manual in (True, False):
+        m = _filled(make_ddpg(TLODDPG, Spaces(), d, 0, n_objectives=2), 300, n_objectives=2)
+        m.threshold, m.manual_update = threshold, manual
+        models.append(m)
+    assert mlp_networks(models[0]) is not None
+    models[1].policy.load_state_dict(models[0].policy.state_dict())
+    for m in models:
+        np.random.seed(7)
+        m.train(40, 32)
+    a, b = models[0].policy.state_dict(), models[1].policy.state_dict()
+    for k in a:
+        assert torch.equal(a[k], b[k]), k

@@ -28,7 +28,15 @@ from stable_baselines3.common.torch_layers import create_mlp
 from stable_baselines3.td3.policies import TD3Policy
 from torch import nn
 
-from gim.ddpg import ActsFromTheStart, LeanActing, frozen, soft_update, target_pairs
+from gim.ddpg import (
+    ActsFromTheStart,
+    LeanActing,
+    frozen,
+    manual_ddpg_step,
+    mlp_networks,
+    soft_update,
+    target_pairs,
+)
 from gim.morl.methods.base import Method, best_by_value, keeps_adapted
 from gim.morl.replay import VectorRewardReplayBuffer
 
@@ -134,6 +142,13 @@ class TLODDPG(ActsFromTheStart, LeanActing, DDPG):
         self.policy.set_training_mode(True)
         self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
         secondary = [i for i in range(self.n_objectives) if i != self.primary]
+        nets = mlp_networks(self)
+        if nets is not None and getattr(self, "manual_update", True):  # the same step written out
+            for _ in range(gradient_steps):
+                self._n_updates += 1
+                d = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
+                manual_ddpg_step(self, nets, d, self._critic_grad, self._actor_grad)
+            return
         pairs = target_pairs(self.policy)
         critic_params = pairs[0][0]
         for _ in range(gradient_steps):
@@ -155,6 +170,24 @@ class TLODDPG(ActsFromTheStart, LeanActing, DDPG):
                 actor_loss.backward()
             self.actor.optimizer.step()
             soft_update(pairs, self.tau)
+
+    def _critic_grad(self, q, target):
+        """The gradient of ``mse_loss(q, target) * n_objectives`` at ``q``: ``mse_loss_backward`` with the
+        product's gradient ``n_objectives``."""
+        return (q - target) * (2.0 / q.numel()) * float(self.n_objectives)
+
+    def _actor_grad(self, q):
+        """The gradient of ``-mean(clamp(q_p, max=threshold) + c sum_s q_s)`` at ``q``: ``-1 / n`` on the primary
+        objective where it is at most the threshold (clamp's backward, the bound included), 0 above it, and
+        ``(-1 / n) c`` on every secondary objective, as autograd's mean, add, clamp, mul and index backwards
+        give them."""
+        base = th.full((q.shape[0],), -1.0 / q.shape[0], dtype=q.dtype, device=q.device)
+        g = th.zeros_like(q)
+        g[:, self.primary] = th.where(q[:, self.primary] <= self.threshold, base, th.zeros_like(base))
+        secondary = [i for i in range(self.n_objectives) if i != self.primary]
+        if secondary:
+            g[:, secondary] = (base * self.c).unsqueeze(1).expand(-1, len(secondary))
+        return g
 
 
 class TLO(Method):
