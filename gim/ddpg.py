@@ -170,14 +170,15 @@ def relu_layers(seq: nn.Sequential, last: type | None) -> list[nn.Linear] | None
 WRITTEN_OUT_CRITICS = ("ContinuousCritic", "VectorCritic")
 
 
-def mlp_networks(model) -> tuple | None:
+def mlp_networks(model, critics: tuple[str, ...] = WRITTEN_OUT_CRITICS) -> tuple | None:
     """``(actor, actor target, critic, critic target)`` as lists of ``Linear`` layers when the policy is SB3's
-    DDPG MLP (a tanh-squashed ``Actor`` and one Q network over a ``FlattenExtractor`` of a 1-d Box, ReLU
-    between layers), the shape :func:`manual_ddpg_step` computes; None otherwise (cached per policy)."""
+    DDPG MLP (a tanh-squashed ``Actor`` and one Q network, of a class named in ``critics``, over a
+    ``FlattenExtractor`` of a 1-d Box, ReLU between layers), the shape :func:`manual_ddpg_step` computes; None
+    otherwise (cached per policy and ``critics``)."""
     policy = model.policy
-    cached = policy.__dict__.get("_mlp_networks", False)
-    if cached is not False:
-        return cached
+    cache = policy.__dict__.setdefault("_mlp_networks", {})
+    if critics in cache:
+        return cache[critics]
     nets = None
     obs = model.observation_space
     critic = getattr(policy, "critic", None)
@@ -188,7 +189,7 @@ def mlp_networks(model) -> tuple | None:
         and type(policy.actor_target) is Actor
         and type(policy.actor.features_extractor) is FlattenExtractor
         and critic is not None
-        and type(critic).__name__ in WRITTEN_OUT_CRITICS
+        and type(critic).__name__ in critics
         and len(critic.q_networks) == 1
         and type(critic.features_extractor) is FlattenExtractor
         and type(policy.critic_target.features_extractor) is FlattenExtractor
@@ -202,7 +203,7 @@ def mlp_networks(model) -> tuple | None:
         )
         if all(x is not None for x in layers):
             nets = layers
-    policy.__dict__["_mlp_networks"] = nets
+    cache[critics] = nets
     return nets
 
 

@@ -298,3 +298,38 @@ def test_tlos_written_out_step_gives_its_autograd_steps_parameters_bit_for_bit(t
     a, b = models[0].policy.state_dict(), models[1].policy.state_dict()
     for k in a:
         assert torch.equal(a[k], b[k]), k
+
+
+def test_the_skill_critics_written_out_step_gives_its_autograd_steps_parameters_bit_for_bit(monkeypatch):
+    """GIM-MORL's HDDPG update (the critic over the skills, the actor towards the best skill's centre) written out
+    against its autograd path, from the same parameters and batches, with fused Adam (the default)."""
+    import gymnasium as gym
+
+    from gim.bench import _filled
+    from gim.ddpg import mlp_networks
+    from gim.morl.hddpg import SkillCriticHDDPG
+
+    class Line(gym.Env):  # HDDPG's view: an observation, one action along the skill line
+        observation_space = gym.spaces.Box(0.0, 1.0, (12,), np.float32)
+        action_space = gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
+        line = list(range(7))
+
+    d = compose(["method=gim_morl", "method.ddpg.net_arch=[16,16]", "method.ddpg.learning_starts=0"]).method.ddpg
+    models = []
+    for manual in (True, False):
+        m = _filled(make_ddpg(SkillCriticHDDPG, Line(), d, 0, skill_steps=5), 300)
+        m.manual_update = manual
+        models.append(m)
+    assert mlp_networks(models[0], critics=("SkillCritic",)) is not None
+    models[1].policy.load_state_dict(models[0].policy.state_dict())
+    import gim.morl.hddpg
+
+    calls, step = [], gim.morl.hddpg.skill_critic_step
+    monkeypatch.setattr(gim.morl.hddpg, "skill_critic_step", lambda *a: (calls.append(1), step(*a)))
+    for m in models:
+        np.random.seed(11)
+        m.train(40, 32)
+    assert len(calls) == 40  # the written-out step ran for the first model only
+    a, b = models[0].policy.state_dict(), models[1].policy.state_dict()
+    for k in a:
+        assert torch.equal(a[k], b[k]), k

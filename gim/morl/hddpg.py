@@ -215,10 +215,16 @@ class SkillCriticHDDPG(HDDPG):
         import torch as th
         import torch.nn.functional as F
 
-        from gim.ddpg import soft_update, target_pairs
+        from gim.ddpg import mlp_networks, soft_update, target_pairs
 
         self.policy.set_training_mode(True)
         self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
+        nets = mlp_networks(self, critics=("SkillCritic",))
+        if nets is not None and getattr(self, "lean_update", True) and getattr(self, "manual_update", True):
+            for _ in range(gradient_steps):
+                self._n_updates += 1
+                skill_critic_step(self, nets, self.replay_buffer.sample(batch_size, env=self._vec_normalize_env))
+            return
         pairs = target_pairs(self.policy)
         n = self.critic.n_skills
         for _ in range(gradient_steps):
@@ -241,3 +247,35 @@ class SkillCriticHDDPG(HDDPG):
             actor_loss.backward()
             self.actor.optimizer.step()
             soft_update(pairs, self.tau)
+
+
+def skill_critic_step(model, nets: tuple, d) -> None:
+    """:class:`SkillCriticHDDPG`'s gradient step written out without autograd, as :func:`gim.ddpg.manual_ddpg_step`
+    is for DDPG: the critic's MSE on the chosen skill's output (gather's backward: the gradient scattered into
+    zeros), then the actor's MSE towards the centre of the updated critic's best skill, the same products and
+    element-wise operations as the autograd path, so the same numbers (``tests/test_speed.py``)."""
+    import torch as th
+
+    from gim.ddpg import _adam, _backward, _forward, soft_update, target_pairs
+
+    actor, _, critic, critic_target = nets
+    n = model.critic.n_skills
+    obs = d.observations
+    discounts = d.discounts if d.discounts is not None else model.gamma
+    with th.no_grad():
+        next_q = _forward(critic_target, d.next_observations)[-1].max(dim=1, keepdim=True).values
+        target = d.rewards + (1 - d.dones) * discounts * next_q
+        outs = _forward(critic, obs)
+        index = skill_index(d.actions, n)
+        chosen = outs[-1].gather(1, index)
+        g = th.zeros_like(outs[-1]).scatter_add_(1, index, (chosen - target) * (2.0 / chosen.numel()))
+        grads, _ = _backward(critic, obs, outs, g, weights=True)
+        _adam(model.critic.optimizer, grads)
+        best = _forward(critic, obs)[-1].argmax(dim=1, keepdim=True).float()
+        centre = -1.0 + (2.0 * best + 1.0) / n
+        a_outs = _forward(actor, obs)
+        action = th.tanh(a_outs[-1])
+        g = th.ops.aten.tanh_backward((action - centre) * (2.0 / action.numel()), action)
+        grads, _ = _backward(actor, obs, a_outs, g, weights=True)
+        _adam(model.actor.optimizer, grads)
+        soft_update(target_pairs(model.policy), model.tau)
