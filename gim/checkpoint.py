@@ -79,6 +79,31 @@ def load_state(stem: Path) -> Any:
     return _decode(json.loads(_file(stem, ".json").read_text()), tensors)
 
 
+POLICIES = "policies.safetensors"
+
+
+def save_policies(folder: Path, policies: dict[str, dict[str, Any]]) -> None:
+    """Named parameter sets in one ``policies.safetensors`` under ``folder``, keyed ``<name>/<key>`` (none: no
+    file).  The one format of every method's policies and of a run's coverage set."""
+    from safetensors.torch import save_file
+
+    tensors = {f"{name}/{k}": v.contiguous() for name, params in policies.items() for k, v in params.items()}
+    if tensors:
+        save_file(tensors, str(Path(folder) / POLICIES))
+
+
+def load_policies(folder: Path) -> dict[str, dict[str, Any]]:
+    """:func:`save_policies`' sets back, by name (an empty dict when the folder holds no file)."""
+    from safetensors.torch import load_file
+
+    f = Path(folder) / POLICIES
+    out: dict[str, dict[str, Any]] = {}
+    for key, v in (load_file(str(f)) if f.is_file() else {}).items():
+        name, _, k = key.partition("/")
+        out.setdefault(name, {})[k] = v
+    return out
+
+
 def save_replay(buffer, path: Path) -> None:
     """A replay buffer's filled rows, position and fullness as ``.npz`` (no pickle)."""
     n = buffer.size()

@@ -155,3 +155,26 @@ def test_a_full_disk_is_one_line_and_the_last_checkpoint_resumes_exactly(tmp_pat
     resumed = json.loads((out / "summary.json").read_text())
     assert resumed["median_scalarised"] == clean["median_scalarised"]
     assert resumed["mean_vector_returns"] == clean["mean_vector_returns"]
+
+
+def test_ctrl_c_in_a_sweep_stops_it_at_the_interrupted_job(tmp_path):
+    """Ctrl-C (SIGINT to the terminal's process group) while a joblib sweep's first job runs: exit 130, and no
+    later job starts."""
+    env = dict(os.environ, MLFLOW_TRACKING_URI=f"sqlite:///{tmp_path}/mlflow.db")
+    args = [
+        *GIM_CLI,
+        *("morl", "run", "-m", "method=im_morl", "protocol.train_episodes=12", "seed=0,1,2"),
+        *("hydra/launcher=joblib", "hydra.launcher.n_jobs=1", f"runs_dir={tmp_path}"),
+    ]
+    proc = subprocess.Popen(
+        args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, start_new_session=True
+    )
+    state = tmp_path / "morl" / "ts" / "stationary" / "im_morl" / "seed0" / "checkpoint" / "state.json"
+    _wait_for(proc, lambda: state.is_file() and json.loads(state.read_text()).get("blocks_done", 0) >= 2)
+    os.killpg(proc.pid, signal.SIGINT)  # what a terminal's Ctrl-C sends: the whole group, workers included
+    _, err = proc.communicate(timeout=180)
+    assert proc.returncode == 130, err[-2000:]
+    assert "gim: interrupted by SIGINT" in err
+    for seed in (1, 2):
+        assert not (tmp_path / "morl" / "ts" / "stationary" / "im_morl" / f"seed{seed}").exists()
+    assert not (state.parent.parent / "summary.json").exists()

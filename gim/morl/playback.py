@@ -47,7 +47,6 @@ def load_run(folder: str | Path, **overrides: str) -> FinishedRun:
     """Read a finished run folder (UserError, one line, for a missing or incomplete one); ``overrides`` replace
     top-level keys of its config (``skills``, ``runs_dir``: a library that has moved)."""
     from safetensors import SafetensorError
-    from safetensors.torch import load_file
 
     folder = Path(folder)
     if not folder.is_dir():
@@ -65,15 +64,16 @@ def load_run(folder: str | Path, **overrides: str) -> FinishedRun:
         raise UserError(f"unreadable run folder {folder}: {exc}") from exc
     for key, value in overrides.items():
         cfg[key] = value
-    weights = folder / "coverage_set" / "policies.safetensors"
+    from gim.checkpoint import load_policies
+
     try:
-        tensors = load_file(str(weights)) if weights.is_file() else {}
+        policies = load_policies(folder / "coverage_set")
     except (SafetensorError, OSError, ValueError) as exc:
-        raise UserError(f"unreadable coverage set {weights}: {exc}") from exc
+        raise UserError(f"unreadable coverage set {folder / 'coverage_set' / 'policies.safetensors'}: {exc}") from exc
     members = []
     for m in meta.get("members", []):
         name = m["name"]
-        params = {k.split("/", 1)[1]: v for k, v in tensors.items() if k.split("/", 1)[0] == name}
+        params = policies.get(name, {})
         members.append({"name": name, "params": params, "meta": {k: v for k, v in m.items() if k != "name"}})
     return FinishedRun(folder, cfg, members, summary)
 

@@ -333,8 +333,8 @@ def interaction_used(df) -> tuple[dict[str, int], dict[str, int]]:
 
 def _finish(cfg: DictConfig, out: Path, rows: list[dict], method, prefs, mlflow_run_id: str) -> dict:
     import pandas as pd
-    from safetensors.torch import save_file
 
+    from gim.checkpoint import save_policies
     from gim.evaluation.metrics import front_metrics, sum_of_median_rewards
     from gim.evaluation.rules import rules_of
 
@@ -350,9 +350,7 @@ def _finish(cfg: DictConfig, out: Path, rows: list[dict], method, prefs, mlflow_
     cs_dir.mkdir(parents=True)
     method.write_records(out)
     members = method.coverage_set()
-    tensors = {f"{m['name']}/{k}": v.contiguous() for m in members for k, v in m["params"].items()}
-    if tensors:
-        save_file(tensors, str(cs_dir / "policies.safetensors"))
+    save_policies(cs_dir, {m["name"]: m["params"] for m in members})
     (cs_dir / "manifest.json").write_text(
         json.dumps(
             {

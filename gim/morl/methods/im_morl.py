@@ -18,9 +18,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from safetensors.torch import load_file, save_file
 
-from gim.checkpoint import load_state, save_state
+from gim.checkpoint import load_policies, load_state, save_policies, save_state
 from gim.ddpg import PolicyDDPG, deterministic_actor, learn_episodes, make_ddpg, prepare_replay, resolve_device
 from gim.envs.wrappers import LinearScalarisation
 from gim.morl.explorer import PreferenceExplorer
@@ -153,9 +152,7 @@ class IMMORL(Method):
     def save(self, folder: Path) -> None:
         folder.mkdir(parents=True, exist_ok=True)
         members = self._members()
-        tensors = {f"{n}/{k}": v.contiguous() for n, s in members.items() for k, v in s.params.items()}
-        if tensors:
-            save_file(tensors, str(folder / "policies.safetensors"))
+        save_policies(folder, {n: s.params for n, s in members.items()})
         meta = {
             "members": {n: {"returns": s.returns} for n, s in members.items()},
             "regions": {region_name(g): list(g) for g in self.store.policies},
@@ -169,11 +166,10 @@ class IMMORL(Method):
 
     def load(self, folder: Path) -> None:
         meta = json.loads((folder / "method.json").read_text())
-        tensors = load_file(str(folder / "policies.safetensors")) if (folder / "policies.safetensors").is_file() else {}
+        policies = load_policies(folder)
 
         def member(n: str) -> Steppingstone:
-            params = {k.split("/", 1)[1]: v for k, v in tensors.items() if k.split("/", 1)[0] == n}
-            return Steppingstone(params, list(meta["members"][n]["returns"]), self.window, self.kappa)
+            return Steppingstone(policies.get(n, {}), list(meta["members"][n]["returns"]), self.window, self.kappa)
 
         self.store.policies = {tuple(g): member(n) for n, g in meta["regions"].items()}
         self.current = member("current") if "current" in meta["members"] else None

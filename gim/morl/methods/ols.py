@@ -238,25 +238,20 @@ class OLS(Method):
         return records
 
     def save(self, folder: Path) -> None:
-        from safetensors.torch import save_file
+        from gim.checkpoint import save_policies
 
         folder.mkdir(parents=True, exist_ok=True)
-        tensors = {f"m{i}/{k}": v.contiguous() for i, m in enumerate(self.members) for k, v in m["payload"].items()}
-        if tensors:
-            save_file(tensors, str(folder / "policies.safetensors"))
+        save_policies(folder, {f"m{i}": m["payload"] for i, m in enumerate(self.members)})
         meta = {"search": self.search.state_dict(), "reuses": self.reuses, "log": self.log}
         (folder / "method.json").write_text(json.dumps(meta))
         self.agent.save_replay(folder)
 
     def load(self, folder: Path) -> None:
-        from safetensors.torch import load_file
+        from gim.checkpoint import load_policies
 
         meta = json.loads((folder / "method.json").read_text())
-        f = folder / "policies.safetensors"
-        tensors = load_file(str(f)) if f.is_file() else {}
-        payloads = []
-        for i in range(len(meta["search"]["members"])):
-            payloads.append({k.split("/", 1)[1]: v for k, v in tensors.items() if k.split("/", 1)[0] == f"m{i}"})
+        policies = load_policies(folder)
+        payloads = [policies.get(f"m{i}", {}) for i in range(len(meta["search"]["members"]))]
         self.search.load_state_dict(meta["search"], payloads)
         self.reuses, self.log = int(meta["reuses"]), meta["log"]
         self.agent.load_replay(folder)

@@ -252,25 +252,19 @@ class TLO(Method):
         return records
 
     def save(self, folder: Path) -> None:
-        from safetensors.torch import save_file
+        from gim.checkpoint import save_policies
 
         folder.mkdir(parents=True, exist_ok=True)
-        tensors = {f"t{k}/{n}": v.contiguous() for k, m in self.members.items() for n, v in m["params"].items()}
-        if tensors:
-            save_file(tensors, str(folder / "policies.safetensors"))
+        save_policies(folder, {f"t{k}": m["params"] for k, m in self.members.items()})
         (folder / "method.json").write_text(json.dumps({str(k): m["value"] for k, m in self.members.items()}))
         self.agent.save_replay(folder)
 
     def load(self, folder: Path) -> None:
-        from safetensors.torch import load_file
+        from gim.checkpoint import load_policies
 
         values = json.loads((folder / "method.json").read_text())
-        f = folder / "policies.safetensors"
-        tensors = load_file(str(f)) if f.is_file() else {}
-        self.members = {}
-        for k, v in values.items():
-            params = {n.split("/", 1)[1]: t for n, t in tensors.items() if n.split("/", 1)[0] == f"t{k}"}
-            self.members[int(k)] = {"value": v, "params": params}
+        policies = load_policies(folder)
+        self.members = {int(k): {"value": v, "params": policies.get(f"t{k}", {})} for k, v in values.items()}
         self.agent.load_replay(folder)
 
     def coverage_set(self) -> list[dict[str, Any]]:
