@@ -12,6 +12,7 @@ from __future__ import annotations
 import difflib
 import os
 import re
+import sys
 from dataclasses import dataclass, field
 from enum import Enum
 from pathlib import Path
@@ -580,6 +581,23 @@ def check_values(cfg: DictConfig) -> None:
     check_ranges(OmegaConf.to_container(cfg, resolve=True))
 
 
+def _drop_unknown(saved: DictConfig, base: DictConfig, prefix: str = "") -> list[str]:
+    """Remove from ``saved`` (in place) the keys ``base`` has no place for (a config of an older commit);
+    returns their dotted names.  Open mappings of the schema (a dict-typed field) keep every key."""
+    dropped = []
+    for key in list(saved.keys()):
+        full = f"{prefix}{key}"
+        if key not in base:
+            if OmegaConf.is_struct(base) or OmegaConf.get_type(base) is not dict:
+                dropped.append(full)
+                del saved[key]
+            continue
+        a, b = saved._get_node(key), base._get_node(key)
+        if isinstance(a, DictConfig) and isinstance(b, DictConfig):
+            dropped += _drop_unknown(a, b, f"{full}.")
+    return dropped
+
+
 def load_saved_config(path: Path) -> DictConfig:
     """A run folder's ``config.yaml`` through the CLI's schema: composed afresh from its method, scenario, sampler
     and budget choices, with the file's values merged on top (so a hand-edited type, an unknown key or an
@@ -596,6 +614,9 @@ def load_saved_config(path: Path) -> DictConfig:
         if name is not None:
             choices.append(f"{group}={name}")
     base = compose(choices)
+    dropped = _drop_unknown(saved, base)
+    if dropped:
+        print(f"{path}: keys the current schema lacks, left out: {', '.join(dropped)}", file=sys.stderr)
     try:
         merged = OmegaConf.merge(base, saved)
     except Exception as exc:  # OmegaConf's validation errors: a value of the wrong type, a key the schema lacks

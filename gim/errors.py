@@ -37,5 +37,7 @@ def disk_full(exc: BaseException) -> str | None:
         text = str(exc)
         if type(exc).__name__ == "SafetensorError" and ("code: 28" in text or "StorageFull" in text):
             return "no space left on device writing a checkpoint's tensors"
+        if "database or disk is full" in text:  # SQLite (the MLflow store) has no errno for it
+            return "no space left on device writing the MLflow store"
         exc = exc.__cause__ or exc.__context__
     return None

@@ -73,8 +73,11 @@ def provenance() -> dict[str, str]:
 
     tags = {"gim.version": __version__}
     here = Path(__file__).resolve().parent
+    git_env = dict(os.environ, GIT_OPTIONAL_LOCKS="0")  # never take the index lock from under a user's git
     try:
-        commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5, cwd=here)
+        commit = subprocess.run(
+            ["git", "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5, cwd=here, env=git_env
+        )
         if commit.returncode == 0 and commit.stdout.strip():
             tags["mlflow.source.git.commit"] = commit.stdout.strip()
             dirty = subprocess.run(
@@ -83,6 +86,7 @@ def provenance() -> dict[str, str]:
                 text=True,
                 timeout=10,
                 cwd=here,
+                env=git_env,
             )
             if dirty.returncode == 0:
                 tags["gim.git_dirty"] = "true" if dirty.stdout.strip() else "false"
@@ -105,6 +109,7 @@ PHASE_PARAMS = {
         "scenario",
         "method",
         "protocol",
+        "skill_learning",  # its tau shapes GIM-MORL's skill line
     ),
 }
 
@@ -124,15 +129,15 @@ def ensure_experiment(name: str, runs_dir: str | Path) -> str:
 
 
 def run_exists(run_id: str) -> bool:
-    """Whether the current MLflow store holds the run ``run_id``."""
+    """Whether the current MLflow store holds the run ``run_id`` (not deleted)."""
     import mlflow
     from mlflow.exceptions import MlflowException
 
     try:
-        mlflow.tracking.MlflowClient().get_run(run_id)
+        run = mlflow.tracking.MlflowClient().get_run(run_id)
     except MlflowException:
         return False
-    return True
+    return run.info.lifecycle_stage == "active"
 
 
 @contextmanager
@@ -148,9 +153,7 @@ def mlflow_run(
 
     exp_id = ensure_experiment(cfg.experiment, cfg.runs_dir)
     parent = os.environ.get("GIM_PARENT_RUN_ID")
-    all_tags = {**provenance(), **dict(tags or {})}
-    if parent and run_id is None:
-        all_tags["mlflow.parentRunId"] = parent
+    all_tags = dict(tags or {})
     from gim.errors import Interrupted
 
     if run_id is not None and not run_exists(run_id):
@@ -162,6 +165,14 @@ def mlflow_run(
         )
         all_tags["gim.resumed_from"] = run_id
         run_id = None
+    if run_id is None:
+        all_tags = {**provenance(), **all_tags}
+        if parent:
+            all_tags["mlflow.parentRunId"] = parent
+    else:  # resumed: the commit that started the run stays; the resuming one is recorded beside it
+        commit = provenance().get("mlflow.source.git.commit")
+        if commit:
+            all_tags["gim.resumed_commit"] = commit
     run = mlflow.start_run(run_id=run_id, experiment_id=exp_id, run_name=run_name, tags=all_tags)
     try:
         if run_id is None:

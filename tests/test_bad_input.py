@@ -207,6 +207,11 @@ CASES = [
     ),
     ("a sweep's bad seed", ["morl", "run", "-m", "method=random_actions", "seed=0,-1"], "gim: error: seed must be a"),
     (
+        "a reference point of the wrong length",
+        ["morl", "run", "method=random_actions", "scenario.hv_reference=[0.0]"],
+        "gim: error: scenario.hv_reference has 1 values for ts's 2 objectives",
+    ),
+    (
         "the removed update-rate key",
         ["morl", "run", "budget.atomic_train_freq=5"],
         "gim: error: unknown config key 'budget.atomic_train_freq'",
@@ -328,10 +333,9 @@ def skills_checksum_of(names):
         (lambda t: t.replace("episode_steps: 150", "episode_steps: abc"), "bad config .*episode_steps"),
         (lambda t: t.replace("seed: 0", "seed: -3", 1), "seed must be a non-negative integer"),
         (lambda t: t.replace("  tau: 0.005", "  tau: 7.0", 1), "method.ddpg.tau must be in"),
-        (lambda t: t + "surprise: 1\n", "bad config .*surprise"),
         (lambda t: t.replace("name: im_morl", "name: nsga", 1), "unknown method 'nsga'"),
     ],
-    ids=["a word for a count", "a negative seed", "tau 7", "an unknown key", "an unknown method"],
+    ids=["a word for a count", "a negative seed", "tau 7", "an unknown method"],
 )
 def test_a_run_folders_config_is_read_through_the_clis_schema(tmp_path, edit, message):
     from omegaconf import OmegaConf
@@ -346,3 +350,15 @@ def test_a_run_folders_config_is_read_through_the_clis_schema(tmp_path, edit, me
     path.write_text(edit(text))
     with pytest.raises(UserError, match=message):
         load_saved_config(path)
+
+
+def test_a_run_folders_config_from_an_older_commit_loads_without_the_keys_the_schema_dropped(tmp_path, capsys):
+    from omegaconf import OmegaConf
+
+    from gim.config import compose, load_saved_config
+
+    path = tmp_path / "config.yaml"
+    path.write_text(OmegaConf.to_yaml(compose(["method=im_morl"])) + "surprise: 1\n")
+    cfg = load_saved_config(path)
+    assert "surprise" not in cfg and cfg.method.name == "im_morl"
+    assert capsys.readouterr().err.strip() == f"{path}: keys the current schema lacks, left out: surprise"

@@ -18,3 +18,23 @@ def test_a_runs_front_metrics_follow_morl_baselines_definitions_on_a_hand_comput
     m = front_metrics(points, [[1.0, 0.0], [0.5, 0.5]], np.array([0.0, 0.0]))
     # the staircase over (0, 0): 1 x 5 + (3 - 1) x 3 + (5 - 3) x 1 = 13
     assert m == {"hypervolume": pytest.approx(13.0), "expected_utility": 4.0, "sparsity": 8.0, "cardinality": 3.0}
+
+
+def test_a_reference_point_of_the_wrong_length_gives_no_hypervolume_and_no_crash():
+    from gim.evaluation.metrics import front_metrics
+
+    m = front_metrics(np.array([[1.0, 2.0]]), [[0.5, 0.5]], np.array([0.0, 0.0, 0.0]))
+    assert np.isnan(m["hypervolume"]) and m["cardinality"] == 1.0 and m["expected_utility"] == 1.5
+
+
+def test_a_full_disk_is_recognised_through_the_chain_sqlite_included():
+    import errno
+    import sqlite3
+
+    from gim.errors import disk_full
+
+    assert disk_full(OSError(errno.ENOSPC, "No space left on device", "/x/y")) == "no space left on device writing /x/y"
+    wrapped = RuntimeError("logging failed")
+    wrapped.__cause__ = sqlite3.OperationalError("database or disk is full")
+    assert disk_full(wrapped) == "no space left on device writing the MLflow store"
+    assert disk_full(ValueError("something else")) is None

@@ -138,15 +138,16 @@ def test_report_on_an_empty_folder_is_one_line_exit_2(tmp_path):
     ]
 
 
-def test_report_on_an_unreadable_record_is_one_line_exit_2(tmp_path):
+def test_an_unreadable_record_is_refused_by_name_and_the_report_still_builds(tmp_path):
     runs = tmp_path / "records"
-    _write_records(runs, methods=("gim_morl",), seeds=range(1))
+    _write_records(runs, methods=("gim_morl",), seeds=range(2))
     bad = runs / "morl" / "ts" / "stationary" / "gim_morl" / "seed0" / "summary.json"
     bad.write_text("{not json")
     out = _report(tmp_path, runs)
-    assert out.returncode == 2
-    lines = out.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith(f"gim: error: unreadable record {bad}:")
+    assert out.returncode == 0, out.stderr
+    assert f"  refused: {bad.parent}: Expecting property name" in out.stdout
+    md = (tmp_path / "out" / "report.md").read_text()
+    assert f"| {bad.parent} | Expecting property name" in md
 
 
 @pytest.mark.parametrize("name", ["nsga"])
@@ -259,7 +260,8 @@ def test_each_report_links_the_runs_it_summarised_without_overwriting_an_earlier
         assert links == {f"gim.report.{rep.info.run_id}" for rep in reports}
         params = run.data.params
         assert params["method.name"] == "random_actions" and "protocol.train_episodes" in params
-        assert not any(k.startswith(("skill_learning.", "sampler.", "lifelong.")) for k in params)
+        assert not any(k.startswith(("sampler.", "lifelong.")) for k in params)  # phase 1's sampler, the extension
+        assert "skill_learning.tau" in params  # it shapes GIM-MORL's skill line
         assert len(run.data.tags["mlflow.source.git.commit"]) == 40
         # the run's front metrics, as MORL-Baselines logs them, from its own test points and the scenario's reference
         seed = run.data.params["seed"]

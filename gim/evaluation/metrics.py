@@ -113,11 +113,14 @@ def expected_utility(front: np.ndarray, weights: np.ndarray) -> float:
 
 
 def front_metrics(points: np.ndarray, weights: np.ndarray, reference: np.ndarray) -> dict[str, float]:
-    """Hypervolume (against the scenario's reference point), expected utility over the test preferences, sparsity
-    and cardinality of a run's front."""
+    """Hypervolume (against the scenario's reference point), expected utility, sparsity and cardinality of a run's
+    front, by MORL-Baselines' definitions.  The expected utility's weights are the run's test preferences (the
+    issue's choice; MORL-Baselines' own logging uses 50 equally spaced weights)."""
     f = front_of(points)
+    ref = np.asarray(reference, dtype=np.float64).reshape(-1)
+    usable = f.ndim == 2 and len(ref) == f.shape[1]  # a reference of the wrong length: no hypervolume, no crash
     return {
-        "hypervolume": hypervolume(f, reference),
+        "hypervolume": hypervolume(f, ref) if usable else float("nan"),
         "expected_utility": expected_utility(f, weights),
         "sparsity": sparsity(f),
         "cardinality": float(len(f)),

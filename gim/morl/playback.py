@@ -113,9 +113,15 @@ def run_skill_line(run: FinishedRun, library) -> list[int]:
         except (OSError, ValueError, AttributeError):
             names = None
     if not names:
+        from omegaconf import OmegaConf
+
         from gim.morl.methods.gim_morl import skill_line
 
-        names = skill_line(run.cfg, library)
+        saved = OmegaConf.load(run.folder / "config.yaml") if (run.folder / "config.yaml").is_file() else None
+        if saved is not None and OmegaConf.select(saved, "method.skill_order", default=None) is None:
+            names = list(library.names)  # a run from before the skill line was a choice: the table's order
+        else:
+            names = skill_line(run.cfg, library)
     unknown = [n for n in names if n not in library.names]
     if unknown:
         raise UserError(f"{run.folder}: its skill line names skills the library lacks ({', '.join(unknown)})")

@@ -149,7 +149,14 @@ def validate(cfg: DictConfig):
     check_budget(cfg)
     env = make_env(cfg)
     try:
-        preference_schedule(cfg, env.unwrapped.reward_space.shape[0])
+        n_objectives = env.unwrapped.reward_space.shape[0]
+        preference_schedule(cfg, n_objectives)
+        ref = list(cfg.scenario.hv_reference)
+        if len(ref) != n_objectives:
+            raise UserError(
+                f"scenario.hv_reference has {len(ref)} values for {cfg.scenario.name}'s {n_objectives} objectives"
+                " (the front's hypervolume needs one reference value per objective)"
+            )
         library = None
         if cls.uses_skills:
             library = resolve_library(cfg)

@@ -143,7 +143,8 @@ class TLODDPG(ActsFromTheStart, LeanActing, DDPG):
         self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
         secondary = [i for i in range(self.n_objectives) if i != self.primary]
         nets = mlp_networks(self)
-        if nets is not None and getattr(self, "manual_update", True):  # the same step written out
+        lean = getattr(self, "lean_update", True) and getattr(self, "manual_update", True)
+        if nets is not None and lean:  # the same step written out
             for _ in range(gradient_steps):
                 self._n_updates += 1
                 d = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
