@@ -1,6 +1,7 @@
 """The Gymnasium ids of the gim envs, from the scenario registry; imports no env."""
 
 ENTRY_POINT = "gim.envs.robot_env:RobotEnv"
+EPISODE_STEPS = 150  # the paper's time-bounded episode: gim.config.SimConfig.episode_steps' default
 
 
 def env_ids() -> dict[str, str]:
@@ -40,4 +41,7 @@ def register_envs() -> None:
                 entry_point=ENTRY_POINT,
                 kwargs={"scenario": name},
                 vector_entry_point=functools.partial(vector_env, env_id),
+                # Gymnasium's TimeLimit at the env's own default length (env.sim.episode_steps), so that the
+                # truncation is visible in the spec; an env made longer needs max_episode_steps=N as well
+                max_episode_steps=EPISODE_STEPS,
             )

@@ -76,3 +76,24 @@ def test_raycast_and_tiny_agree_on_the_class_of_each_column(seed):
     assert seen <= set(range(len(OBJECT_CLASSES))) | {NO_CLASS}
     ray.close()
     tiny.close()
+
+
+def test_the_time_limit_is_in_the_spec_and_agrees_with_the_envs_own_truncation():
+    import gymnasium as gym
+    import numpy as np
+
+    import gim  # noqa: F401  (registers the ids)
+    from gim._ids import EPISODE_STEPS
+    from gim.config import SimConfig
+
+    assert EPISODE_STEPS == SimConfig().episode_steps
+    env = gym.make("gim/TreasureSearch-v0", layout_seed=0)
+    assert env.spec.max_episode_steps == 150
+    env.reset(seed=0)
+    stop = np.array([-1.0, -1.0, 1.0, 1.0], dtype=np.float32)  # zero force: the robot waits out the episode
+    steps, term, trunc = 0, False, False
+    while not (term or trunc) and steps < 200:
+        _, _, term, trunc, _ = env.step(stop)
+        steps += 1
+    assert (steps, term, trunc) == (150, False, True) and env.unwrapped.t == 150
+    env.close()
