@@ -195,6 +195,24 @@ def _update_ms(model, n: int) -> float:
     return (time.perf_counter() - start) / n * 1e3
 
 
+def box_env(obs_dim: int = 144, act_dim: int = 4):
+    """An env of spaces only ([0, 1] observations, [-1, 1] actions, random steps): what timing an update on a
+    filled replay buffer needs."""
+    import gymnasium as gym
+
+    class Spaces(gym.Env):
+        observation_space = gym.spaces.Box(0.0, 1.0, (obs_dim,), np.float32)
+        action_space = gym.spaces.Box(-1.0, 1.0, (act_dim,), np.float32)
+
+        def reset(self, seed=None, options=None):
+            return self.observation_space.sample(), {}
+
+        def step(self, action):
+            return self.observation_space.sample(), 0.0, False, False, {}
+
+    return Spaces()
+
+
 def _filled(model, transitions: int, n_objectives: int = 0, seed: int = 0):
     """Fill a model's replay buffer with random transitions of its spaces (rewards: a vector when asked)."""
     rng = np.random.default_rng(seed)
@@ -265,22 +283,11 @@ def bench_update(overrides: list[str], updates: int = 200) -> dict:
     """One DDPG gradient step ([400, 300], batch 64, the 144-d observation): today's SB3 default against the
     project's learners (lean update, fused Adam, subnormals flushed), and TLO's vector-critic update against a
     scalar one, all in this process."""
-    import gymnasium as gym
     import torch
     from stable_baselines3 import DDPG
 
     from gim.ddpg import PolicyDDPG, make_ddpg, quiet_logger
     from gim.morl.methods.tlo import TLODDPG
-
-    class Spaces(gym.Env):
-        observation_space = gym.spaces.Box(0.0, 1.0, (144,), np.float32)
-        action_space = gym.spaces.Box(-1.0, 1.0, (4,), np.float32)
-
-        def reset(self, seed=None, options=None):
-            return self.observation_space.sample(), {}
-
-        def step(self, action):
-            return self.observation_space.sample(), 0.0, False, False, {}
 
     cfg = compose(overrides)
     d = cfg.skill_learning.ddpg
@@ -292,11 +299,11 @@ def bench_update(overrides: list[str], updates: int = 200) -> dict:
     from gim.ddpg import resolve_device
 
     dev = resolve_device(cfg.compute)
-    plain = _filled(make_ddpg(DDPG, Spaces(), SimpleNamespace(**plain_cfg), 0, dev, lean=False), 2000)
-    ours = _filled(make_ddpg(PolicyDDPG, Spaces(), d, 0, dev), 2000)
-    autograd = _filled(make_ddpg(PolicyDDPG, Spaces(), d, 0, dev), 2000)
+    plain = _filled(make_ddpg(DDPG, box_env(), SimpleNamespace(**plain_cfg), 0, dev, lean=False), 2000)
+    ours = _filled(make_ddpg(PolicyDDPG, box_env(), d, 0, dev), 2000)
+    autograd = _filled(make_ddpg(PolicyDDPG, box_env(), d, 0, dev), 2000)
     autograd.manual_update = False  # the lean update's autograd path: the written-out step's baseline
-    tlo = _filled(make_ddpg(TLODDPG, Spaces(), d, 0, dev, n_objectives=2), 2000, n_objectives=2)
+    tlo = _filled(make_ddpg(TLODDPG, box_env(), d, 0, dev, n_objectives=2), 2000, n_objectives=2)
     for m in (plain, ours, autograd, tlo):
         m.set_logger(quiet_logger())
     torch.set_flush_denormal(False)
@@ -368,32 +375,25 @@ def bench_price(overrides: list[str], budgets: tuple[str, ...] = ("default", "lo
         "floor": env_s * 1.15,
         "oracle": oracle_s,
     }
+    from gim.reproduce import run_seconds
+
+    learners = ("gim_morl", "im_morl", "ols", "tlo")
     for budget in budgets:
         cfg = compose([*overrides, f"budget={budget}"])
-        steps_ep = int(cfg.env.sim.episode_steps)
-        sl, p = cfg.skill_learning, cfg.protocol
         seeds = int(cfg.budget.seeds)
-        per_run_1 = int(sl.cycles) * (int(sl.episodes_per_cycle) * steps_ep * practise_s)
-        per_run_1 += int(sl.cycles) * 10 * int(sl.eval_episodes) * steps_ep * eval_s
-        phase1_h = 2 * seeds * per_run_1 / 3600
-        speeds = bench_morl([*overrides, f"budget={budget}"], names=("gim_morl", "im_morl", "ols", "tlo"))
+        speeds = bench_morl([*overrides, f"budget={budget}"], names=learners)
+        # OLS's and TLO's value estimates are part of their blocks: priced as learning steps (a bound)
+        costs = {m: 1.0 / speeds[f"{m}_steps_per_s"] for m in learners}
+        costs.update(practise=practise_s, eval=eval_s, floor=eval_s, oracle=oracle_s, learner=costs["gim_morl"])
+        secs = run_seconds(cfg, costs)
+        phase1_h = 2 * seeds * secs["skills"] / 3600
         phase2_h = 0.0
         per_method = {}
         for m in [*registered("paper"), *registered("floor"), *registered("ceiling")]:
-            learn_steps = (int(p.train_episodes) + 10 * int(p.test_episodes)) * steps_ep
-            if m in ("random_skills", "random_actions"):
-                secs = 10 * int(p.test_episodes) * steps_ep * env_s * 1.15
-            elif m == "oracle":  # the test phase only, planning at every step
-                secs = 10 * int(p.test_episodes) * steps_ep * oracle_s
-            else:  # OLS's and TLO's value estimates are part of their blocks: priced as learning steps (a bound)
-                secs = learn_steps / speeds[f"{m}_steps_per_s"]
-            hours = 3 * 2 * seeds * secs / 3600
+            hours = 3 * 2 * seeds * secs[m] / 3600
             per_method[m] = round(hours, 2)
             phase2_h += hours
-            if m == "oracle":
-                out["cost_s_per_step"][f"phase2_{m}_{budget}"] = oracle_s
-            else:
-                out["cost_s_per_step"][f"phase2_{m}_{budget}"] = 1.0 / speeds.get(f"{m}_steps_per_s", 1.0 / env_s)
+            out["cost_s_per_step"][f"phase2_{m}_{budget}"] = costs.get(m, oracle_s if m == "oracle" else eval_s)
         total = phase1_h + phase2_h
         out[budget] = {
             "seeds": seeds,

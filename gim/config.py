@@ -592,7 +592,7 @@ def _drop_unknown(saved: DictConfig, base: DictConfig, prefix: str = "") -> list
                 dropped.append(full)
                 del saved[key]
             continue
-        a, b = saved._get_node(key), base._get_node(key)
+        a, b = saved.get(key), base.get(key)
         if isinstance(a, DictConfig) and isinstance(b, DictConfig):
             dropped += _drop_unknown(a, b, f"{full}.")
     return dropped

@@ -74,8 +74,6 @@ def validated_sweep(combos: list[list[str]], preflight: Callable[[DictConfig], N
     otherwise equal combination share one composition, each seed checked as an integer of at least 0, unless a
     value interpolates), and
     ``preflight`` (what a job checks at its start: budget, skill library...) on each distinct composition."""
-    from gim.errors import UserError as _UserError
-
     by_rest: dict[tuple[str, ...], list[str]] = {}
     for combo in combos:
         seeds = [o for o in combo if o.startswith("seed=")]
@@ -94,7 +92,7 @@ def validated_sweep(combos: list[list[str]], preflight: Callable[[DictConfig], N
             value = seed.split("=", 1)[1]
             if not value.isdigit():
                 compose([*rest, seed])  # the composition's own one-line refusal
-                raise _UserError(f"seed must be a non-negative integer (got {value})")
+                raise UserError(f"seed must be a non-negative integer (got {value})")
         if preflight is not None:
             preflight(cfg)
         cfgs.append(cfg)

@@ -45,11 +45,9 @@ def step_costs(overrides: list[str], steps: int = 300, updates: int = 40) -> dic
     step plus an actor forward, about 15 % of a step); a learner's (that plus one gradient step of phase 2's
     DDPG on a filled buffer: every learner makes one per control step); TLO's (its vector critic's update); the
     ceiling's (its planner on SAR).  SB3's work around a step is not in it, so the projection is "about"."""
-    import gymnasium as gym
-    import numpy as np
     import torch
 
-    from gim.bench import _filled, env_steps_per_second, oracle_step_seconds
+    from gim.bench import _filled, box_env, env_steps_per_second, oracle_step_seconds
     from gim.ddpg import PolicyDDPG, make_ddpg
     from gim.envs import make_env
     from gim.morl.methods.tlo import TLODDPG
@@ -59,16 +57,12 @@ def step_costs(overrides: list[str], steps: int = 300, updates: int = 40) -> dic
     obs_dim = int(env.observation_space.shape[0])
     env.close()
 
-    class Spaces(gym.Env):
-        observation_space = gym.spaces.Box(0.0, 1.0, (obs_dim,), np.float32)
-        action_space = gym.spaces.Box(-1.0, 1.0, (4,), np.float32)
-
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
     try:
         d = compose([*overrides, "method=im_morl"]).method.ddpg
-        model = _filled(make_ddpg(PolicyDDPG, Spaces(), d, 0), 500)
-        tlo = _filled(make_ddpg(TLODDPG, Spaces(), d, 0, n_objectives=2), 500, n_objectives=2)
+        model = _filled(make_ddpg(PolicyDDPG, box_env(obs_dim), d, 0), 500)
+        tlo = _filled(make_ddpg(TLODDPG, box_env(obs_dim), d, 0, n_objectives=2), 500, n_objectives=2)
         secs = []
         for m in (model, tlo):
             m.train(5, int(m.batch_size))
@@ -87,19 +81,22 @@ def run_seconds(cfg: DictConfig, costs: dict[str, float]) -> dict[str, float]:
     episode ends sooner, at a treasure).  Phase 1: ``cycles x episodes_per_cycle`` practice episodes (a
     gradient step per control step) and ``cycles x 10 skills x eval_episodes`` evaluation episodes; phase 2:
     the training and the test episodes (the test phase learns online) for a learner, the test episodes only for
-    a floor or the ceiling."""
+    a floor or the ceiling.  ``costs``: seconds per control step of ``learner``, ``floor`` and ``oracle``, and
+    optionally of a method by its name (``tlo``...), of phase 1's ``practise`` and ``eval`` steps (default:
+    a learner's and a floor's)."""
     steps = int(cfg.env.sim.episode_steps)
     sl, p = cfg.skill_learning, cfg.protocol
     test = 10 * int(p.test_episodes) * steps
-    out = {"skills": int(sl.cycles) * steps * (int(sl.episodes_per_cycle) * costs["learner"])}
-    out["skills"] += int(sl.cycles) * 10 * int(sl.eval_episodes) * steps * costs["floor"]
+    practise, evaluate = costs.get("practise", costs["learner"]), costs.get("eval", costs["floor"])
+    out = {"skills": int(sl.cycles) * steps * (int(sl.episodes_per_cycle) * practise)}
+    out["skills"] += int(sl.cycles) * 10 * int(sl.eval_episodes) * steps * evaluate
     for name, m in registry().items():
         if m.role == "ceiling":
             out[name] = test * costs["oracle"]
         elif m.role == "floor":
             out[name] = test * costs["floor"]
         else:
-            out[name] = (int(p.train_episodes) * steps + test) * costs["tlo" if name == "tlo" else "learner"]
+            out[name] = (int(p.train_episodes) * steps + test) * costs.get(name, costs["learner"])
     return out
 
 

@@ -30,7 +30,7 @@ class CoverageSetAgent:
 
     def __init__(self, folder: str | Path, **overrides: str) -> None:
         from gim.morl.methods import method_class
-        from gim.morl.playback import actor_from_params, load_run, run_skill_line
+        from gim.morl.playback import load_run, run_skill_line
         from gim.morl.protocol import resolve_library
 
         self.run = load_run(folder, **overrides)
@@ -43,7 +43,6 @@ class CoverageSetAgent:
         self.line = run_skill_line(self.run, self.library) if self.library is not None else []
         self.skill_steps = int(cfg.method.skill_steps) if self.library is not None else 1
         self._actors: dict[str, Any] = {}
-        self._actor_of = actor_from_params
         self._skill: int | None = None
         self._left = 0
 
@@ -57,9 +56,11 @@ class CoverageSetAgent:
     def _act(self, member: dict[str, Any], obs: np.ndarray) -> np.ndarray:
         import torch
 
+        from gim.morl.playback import actor_from_params
+
         name = member["name"]
         if name not in self._actors:
-            self._actors[name] = self._actor_of(member["params"])
+            self._actors[name] = actor_from_params(member["params"])
         with torch.no_grad():
             return self._actors[name](torch.as_tensor(obs, dtype=torch.float32).reshape(1, -1)).numpy()[0]
 

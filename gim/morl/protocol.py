@@ -173,10 +173,12 @@ def sweep_preflight():
     loaded once)."""
     from gim.morl.methods import method_class
 
-    loaded: dict[str, object] = {}
+    loaded: dict = {}  # what was checked already: runs folders, skill libraries
 
     def check(cfg: DictConfig) -> None:
-        runs.check_writable(cfg.runs_dir)
+        if ("runs_dir", str(cfg.runs_dir)) not in loaded:
+            runs.check_writable(cfg.runs_dir)
+            loaded[("runs_dir", str(cfg.runs_dir))] = True
         cls = method_class(cfg.method.name)
         check_budget(cfg)
         if cls.uses_skills and cfg.skills is not None and "${" not in str(cfg.skills):
