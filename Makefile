@@ -30,10 +30,11 @@ bench: install
 	$(BIN)/gim bench
 
 # the whole GPU check in a few minutes (needs a CUDA build of torch: see README "Speed"): the update on the
-# CPU and the GPU side by side, then the learning step on the GPU
+# CPU and the GPU side by side, N learners batched on the GPU, then the learning step on the GPU
 bench-gpu: install
 	$(BIN)/gim bench update compute.device=cpu
 	$(BIN)/gim bench update compute.device=cuda
+	$(BIN)/gim bench batched compute.device=cuda
 	$(BIN)/gim bench step compute.device=cuda
 
 reproduce: install

@@ -92,7 +92,7 @@ def bench_skills(overrides: list[str], episodes: int = 4) -> dict:
     )
     ours = ours_steps / (time.perf_counter() - start)
     trainer.close()
-    torch.set_flush_denormal(False)  # plain SB3 as it comes: today's settings
+    torch.set_flush_denormal(False)  # plain SB3 as it comes: SB3's defaults
     d = cfg.skill_learning.ddpg
     env = SkillEnv("move_forward")
     plain = DDPG(
@@ -280,7 +280,7 @@ def gemm_floor_ms(shapes, device: str = "cpu", repeats: int = 200) -> float:
 
 
 def bench_update(overrides: list[str], updates: int = 200) -> dict:
-    """One DDPG gradient step ([400, 300], batch 64, the 144-d observation): today's SB3 default against the
+    """One DDPG gradient step ([400, 300], batch 64, the 144-d observation): SB3's defaults against the
     project's learners (lean update, fused Adam, subnormals flushed), and TLO's vector-critic update against a
     scalar one, all in this process."""
     import torch
@@ -327,6 +327,59 @@ def bench_update(overrides: list[str], updates: int = 200) -> dict:
         "ours_over_gemm_floor": round(med["ours_ms"] / med["gemm_floor_ms"], 3),
         "tlo_over_scalar": round(med["tlo_ms"] / med["ours_ms"], 3),
     }
+
+
+def bench_batched(overrides: list[str], ns: tuple[int, ...] = (1, 2, 5, 10), updates: int = 50) -> dict:
+    """N independent DDPG updates (phase 2's atomic learner: [400, 300], batch 64, 144-d observation) as one
+    batched step (:class:`gim.batched_ddpg.BatchedDDPG`) against N separate written-out steps in this process,
+    on the same pre-drawn batches (the replay sampling, the same on both sides, is left out): updates per second
+    of all N learners together, interleaved over three repeats, the median."""
+    import torch
+
+    from gim.batched_ddpg import Batch, BatchedDDPG
+    from gim.ddpg import PolicyDDPG, make_ddpg, manual_ddpg_step, mlp_networks, resolve_device
+
+    cfg = compose(["method=im_morl", *overrides])
+    d = cfg.method.ddpg
+    dev = resolve_device(cfg.compute)
+    torch.set_num_threads(1)
+    torch.set_flush_denormal(True)
+
+    def sync():
+        if dev.startswith("cuda"):
+            torch.cuda.synchronize()
+
+    out: dict = {"device": dev}
+    for n in ns:
+        models = [_filled(make_ddpg(PolicyDDPG, box_env(), d, s, dev), 200, seed=s) for s in range(n)]
+        nets = [mlp_networks(m) for m in models]
+        samples = [m.replay_buffer.sample(int(d.batch_size)) for m in models]
+        batched = BatchedDDPG.from_models(models)
+        stacked = Batch.stack(samples)
+        for m, net, s in zip(models, nets, samples, strict=True):  # warm-up, and Adam's state created on both sides
+            manual_ddpg_step(m, net, s)
+        batched.step(stacked)
+        rates: dict[str, list[float]] = {"separate": [], "batched": []}
+        for _ in range(3):
+            sync()
+            start = time.perf_counter()
+            for _ in range(updates):
+                for m, net, s in zip(models, nets, samples, strict=True):
+                    manual_ddpg_step(m, net, s)
+            sync()
+            rates["separate"].append(n * updates / (time.perf_counter() - start))
+            start = time.perf_counter()
+            for _ in range(updates):
+                batched.step(stacked)
+            sync()
+            rates["batched"].append(n * updates / (time.perf_counter() - start))
+        sep, bat = float(np.median(rates["separate"])), float(np.median(rates["batched"]))
+        out[f"n{n}"] = {
+            "separate_updates_per_s": round(sep, 1),
+            "batched_updates_per_s": round(bat, 1),
+            "batched_over_separate": round(bat / sep, 3),
+        }
+    return out
 
 
 def oracle_step_seconds(overrides: list[str], episodes: int = 2) -> float:
@@ -458,19 +511,27 @@ def bench_startup(overrides: list[str]) -> dict:
     return out
 
 
-TODAYS = ["compute.flush_denormal=false", "compute.lean_update=false"]  # the settings before issue 13
+#: SB3's defaults: its own ``train()``, acting and vector env, subnormal floats kept (with Adam unfused)
+SB3_DEFAULTS = ["compute.flush_denormal=false", "compute.lean_update=false"]
 
 
 def bench_learning_step(overrides: list[str], repeats: int = 5) -> dict:
-    """Control steps per second with learning, the project's settings against today's (SB3's update, acting
-    and vector env, Adam unfused, subnormals kept), in this process, interleaved: phase 1's practice (one
-    cycle) and IM-MORL's training block (one block of the budget's ``episodes_per_preference``).  The ratios
-    are the median over repeats of each repeat's pair (ours / today's), with their range."""
+    """Control steps per second with learning, the project's settings against SB3's defaults (SB3's update,
+    acting and vector env, Adam unfused, subnormals kept), in this process, interleaved: phase 1's practice
+    (one cycle), IM-MORL's training block and GIM-MORL's (HDDPG at one gradient step per control step, i.e.
+    ``skill_steps`` per decision; the newest library or a throwaway one), each one block of the budget's
+    ``episodes_per_preference`` on TS.  The ratios are the median over repeats of each repeat's pair (ours /
+    SB3's), with their range."""
+    import tempfile
+    from pathlib import Path
+
     import torch
 
     from gim.envs import make_env
     from gim.morl.methods import method_class
     from gim.skills.trainer import SkillTrainer
+
+    tmp = tempfile.TemporaryDirectory(prefix="gim-bench-")
 
     def phase1(extra):
         cfg = compose([*overrides, *extra, "skill_learning.ddpg.learning_starts=150"])
@@ -483,10 +544,11 @@ def bench_learning_step(overrides: list[str], repeats: int = 5) -> dict:
         trainer.close()
         return steps / (time.perf_counter() - start)
 
-    def im_morl(extra):
-        cfg = compose([*overrides, *extra, "method=im_morl", "scenario=ts", "method.ddpg.learning_starts=150"])
+    def block(name, extra):
+        cfg = compose([*overrides, *extra, f"method={name}", "scenario=ts"])
         env = make_env(cfg)
-        method = method_class("im_morl")(cfg, env, 0, None)
+        library = _library_for_timing(cfg, Path(tmp.name) / "library") if name == "gim_morl" else None
+        method = method_class(name)(cfg, env, 0, library)
         torch.set_flush_denormal(bool(cfg.compute.flush_denormal))
         method.train_block(0, 2)  # past learning_starts
         start = time.perf_counter()
@@ -495,20 +557,26 @@ def bench_learning_step(overrides: list[str], repeats: int = 5) -> dict:
         method.close()
         return rate
 
-    old1 = [*TODAYS, "skill_learning.ddpg.fused_adam=false"]
-    old2 = [*TODAYS, "method.ddpg.fused_adam=false"]
-    rates: dict[str, list[float]] = {"phase1_today": [], "phase1_ours": [], "im_morl_today": [], "im_morl_ours": []}
+    sb3_phase1 = [*SB3_DEFAULTS, "skill_learning.ddpg.fused_adam=false"]
+    sb3_phase2 = [*SB3_DEFAULTS, "method.ddpg.fused_adam=false"]
+    kinds = (
+        ("phase1", phase1, sb3_phase1),
+        ("im_morl", lambda extra: block("im_morl", [*extra, "method.ddpg.learning_starts=150"]), sb3_phase2),
+        ("gim_morl", lambda extra: block("gim_morl", extra), sb3_phase2),
+    )
+    rates: dict[str, list[float]] = {f"{k}_{side}": [] for k, _, _ in kinds for side in ("sb3", "ours")}
     for r in range(repeats):
-        for kind, run, old in (("phase1", phase1, old1), ("im_morl", im_morl, old2)):
+        for kind, run, sb3 in kinds:
             # the two sides back to back, in alternating order (what the first of a pair pays falls on both)
-            for side in ("today", "ours") if r % 2 == 0 else ("ours", "today"):
-                rates[f"{kind}_{side}"].append(run(old if side == "today" else []))
+            for side in ("sb3", "ours") if r % 2 == 0 else ("ours", "sb3"):
+                rates[f"{kind}_{side}"].append(run(sb3 if side == "sb3" else []))
+    tmp.cleanup()
     torch.set_flush_denormal(True)
     med = {k: float(np.median(v)) for k, v in rates.items()}
     out = {f"{k}_steps_per_s": round(v, 1) for k, v in med.items()}
-    for kind in ("phase1", "im_morl"):
+    for kind, _, _ in kinds:
         # each repeat's pair measured seconds apart: their ratio is less exposed to a shared machine's swings
-        paired = np.array(rates[f"{kind}_ours"]) / np.array(rates[f"{kind}_today"])
+        paired = np.array(rates[f"{kind}_ours"]) / np.array(rates[f"{kind}_sb3"])
         out[f"{kind}_ratio"] = round(float(np.median(paired)), 3)
         out[f"{kind}_ratio_range"] = [round(float(paired.min()), 3), round(float(paired.max()), 3)]
     out["repeats"] = repeats
@@ -570,4 +638,33 @@ def bench_sanity(overrides: list[str], seeds: int = 3, steps: int = 20_000, thre
             env.close()
         out[side] = {"returns": returns, "mean": float(np.mean(returns)), "seconds": secs}
     out["passed"] = bool(out["project"]["mean"] > threshold and out["sb3"]["mean"] > threshold)
+    return out
+
+
+#: ``gim bench NAME``: each benchmark's function, its JSON key and the overrides it starts from
+BENCHMARKS: dict[str, tuple] = {
+    "env": (bench_env, "env", ["budget=default"]),
+    "update": (bench_update, "update", ["budget=default"]),
+    "batched": (bench_batched, "batched", []),
+    "step": (bench_learning_step, "learning_step", ["budget=default"]),
+    "skills": (bench_skills, "skills", []),
+    "startup": (bench_startup, "startup", []),
+    "morl": (bench_morl, "morl", []),  # with a throwaway library on a fresh clone
+    "price": (bench_price, "price", []),
+    "sanity": (bench_sanity, "sanity", []),
+}
+#: what a bare ``gim bench`` (``make bench``) runs, in this order: all but the minutes-long sanity anchor
+ALL = ("env", "update", "batched", "step", "skills", "startup", "morl", "price")
+
+
+def run_benchmarks(name: str | None, overrides: list[str]) -> dict:
+    """``{key: result}`` of one benchmark, or of every one in :data:`ALL` when ``name`` is None."""
+    from gim.errors import UserError
+
+    if name is not None and name not in BENCHMARKS:
+        raise UserError(f"no benchmark {name!r}; choose one of {', '.join(BENCHMARKS)}")
+    out = {}
+    for n in ALL if name is None else (name,):
+        run, key, base = BENCHMARKS[n]
+        out[key] = run([*base, *overrides])
     return out

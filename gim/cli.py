@@ -22,12 +22,10 @@ morl_app = typer.Typer(no_args_is_help=True, help="Phase 2: policy coverage sets
 lifelong_app = typer.Typer(
     no_args_is_help=True, help="Beyond the paper: one robot in one world; a drift alarm starts phase 2 by itself."
 )
-bench_app = typer.Typer(help="Speed benchmarks, printed as JSON.", invoke_without_command=True)
 app.add_typer(envs_app, name="envs")
 app.add_typer(skills_app, name="skills")
 app.add_typer(morl_app, name="morl")
 app.add_typer(lifelong_app, name="lifelong")
-app.add_typer(bench_app, name="bench")
 
 Overrides = Annotated[list[str] | None, typer.Argument(help="Hydra overrides, key=value")]
 
@@ -450,93 +448,17 @@ def reproduce_cmd(
 
 
 # -- bench ---------------------------------------------------------------------
-@bench_app.callback()
-def bench_all(ctx: typer.Context) -> None:
-    """Run every benchmark when no sub-command is given."""
-    if ctx.invoked_subcommand is None:
-        from gim.bench import bench_env as env_run
-        from gim.bench import bench_learning_step as step_run
-        from gim.bench import bench_morl as morl_run
-        from gim.bench import bench_price as price_run
-        from gim.bench import bench_skills as skills_run
-        from gim.bench import bench_startup as startup_run
-        from gim.bench import bench_update as update_run
+@app.command("bench")
+def bench(
+    args: Annotated[list[str] | None, typer.Argument(help="[NAME] then Hydra overrides, key=value")] = None,
+) -> None:
+    """Speed benchmarks as JSON: `gim bench` runs them all, `gim bench NAME key=value...` one (names:
+    env, skills, update, batched, step, startup, price, sanity, morl)."""
+    from gim.bench import run_benchmarks
 
-        result = {
-            "env": env_run(["budget=default"]),
-            "update": update_run(["budget=default"]),
-            "learning_step": step_run(["budget=default"]),
-            "skills": skills_run([]),
-            "startup": startup_run([]),
-        }
-        result["morl"] = morl_run([])  # with a throwaway library on a fresh clone
-        result["price"] = price_run([])
-        typer.echo(json.dumps(result, indent=2))
-
-
-@bench_app.command("env")
-def bench_env(overrides: Overrides = None) -> None:
-    """Env steps per second per scenario, raycast against TinyRenderer, as JSON."""
-    from gim.bench import bench_env as run
-
-    typer.echo(json.dumps({"env": run(list(overrides or []))}, indent=2))
-
-
-@bench_app.command("skills")
-def bench_skills(overrides: Overrides = None) -> None:
-    """Skill-training throughput: the learning cycle against plain SB3 DDPG, as JSON."""
-    from gim.bench import bench_skills as run
-
-    typer.echo(json.dumps({"skills": run(list(overrides or []))}, indent=2))
-
-
-@bench_app.command("update")
-def bench_update(overrides: Overrides = None) -> None:
-    """One DDPG gradient step: SB3's default against the project's learners, and TLO's against a scalar one."""
-    from gim.bench import bench_update as run
-
-    typer.echo(json.dumps({"update": run(list(overrides or []))}, indent=2))
-
-
-@bench_app.command("step")
-def bench_step(overrides: Overrides = None) -> None:
-    """Learning steps per second, the project's settings against today's: phase 1 and IM-MORL."""
-    from gim.bench import bench_learning_step as run
-
-    typer.echo(json.dumps({"learning_step": run(["budget=default", *(overrides or [])])}, indent=2))
-
-
-@bench_app.command("startup")
-def bench_startup(overrides: Overrides = None) -> None:
-    """Fixed cost: `gim --help`, a smoke `gim morl run` to its first step, and a run inside a sweep's worker."""
-    from gim.bench import bench_startup as run
-
-    typer.echo(json.dumps({"startup": run(list(overrides or []))}, indent=2))
-
-
-@bench_app.command("price")
-def bench_price(overrides: Overrides = None) -> None:
-    """Core-hours of `gim reproduce` at the default and paper budgets, from measured costs per step."""
-    from gim.bench import bench_price as run
-
-    typer.echo(json.dumps({"price": run(list(overrides or []))}, indent=2))
-
-
-@bench_app.command("sanity")
-def bench_sanity(overrides: Overrides = None) -> None:
-    """The learner's sanity anchor: the project's DDPG and plain SB3 DDPG on Pendulum-v1, 3 seeds x 20,000
-    steps, as JSON; passes when both reach a mean deterministic return above -300."""
-    from gim.bench import bench_sanity as run
-
-    typer.echo(json.dumps({"sanity": run(list(overrides or []))}, indent=2))
-
-
-@bench_app.command("morl")
-def bench_morl(overrides: Overrides = None) -> None:
-    """Training throughput of GIM-MORL and IM-MORL (the newest skill library, or a throwaway one), as JSON."""
-    from gim.bench import bench_morl as run
-
-    typer.echo(json.dumps({"morl": run(list(overrides or []))}, indent=2))
+    args = list(args or [])
+    name = args.pop(0) if args and "=" not in args[0] else None
+    typer.echo(json.dumps(run_benchmarks(name, args), indent=2))
 
 
 def main() -> None:

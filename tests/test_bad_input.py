@@ -35,6 +35,7 @@ def _records(root, *, episodes_csv=None, summary=None):
 
 CASES = [
     # (id, argv (RUNS/LIB/REC/FILE are filled in), the stderr line's start)
+    ("unknown benchmark", ["bench", "updat"], "gim: error: no benchmark 'updat'; choose one of env, update, batched"),
     ("negative seed", ["morl", "run", "seed=-1"], "gim: error: seed must be a non-negative integer (got -1)"),
     ("unwritable runs_dir", ["skills", "train", "runs_dir=/proc/forbidden"], "gim: error: runs_dir /proc/forbidden"),
     ("unwritable --out", ["envs", "show", "--out", "/proc/nope"], "gim: error: --out /proc/nope cannot be written"),

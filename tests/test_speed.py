@@ -333,3 +333,78 @@ def test_the_skill_critics_written_out_step_gives_its_autograd_steps_parameters_
     a, b = models[0].policy.state_dict(), models[1].policy.state_dict()
     for k in a:
         assert torch.equal(a[k], b[k]), k
+
+
+def _learners(n: int, filled: bool = True):
+    from gim.bench import _filled, box_env
+    from gim.ddpg import PolicyDDPG
+
+    d = compose(["method=im_morl"]).method.ddpg  # phase 2's atomic learner: [400, 300], fused Adam
+    return [
+        _filled(make_ddpg(PolicyDDPG, box_env(), d, s), 200, seed=s)
+        if filled
+        else make_ddpg(PolicyDDPG, box_env(), d, s)
+        for s in range(n)
+    ]
+
+
+def _samples(models, step: int):
+    out = []
+    for i, m in enumerate(models):
+        np.random.seed(1000 * step + i)  # SB3's replay buffer samples with numpy's global generator
+        out.append(m.replay_buffer.sample(64))
+    return out
+
+
+def test_n_batched_learners_each_get_what_they_would_get_alone():
+    """Three learners updated as one (stacked parameters, batched products) against the same three updated one by
+    one with ``manual_ddpg_step`` on the same batches: the gradients within the products' rounding (1e-6
+    relative), the parameters after 20 steps within a tenth of one Adam step (lr 1e-3)."""
+    from gim.batched_ddpg import Batch, BatchedDDPG, backward, forward
+    from gim.ddpg import _backward, _forward, ddpg_critic_grad, manual_ddpg_step, mlp_networks
+
+    alone, together = _learners(3), _learners(3, filled=False)
+    batched = BatchedDDPG.from_models(together)
+    first = _samples(alone, 0)
+    stacked = Batch.stack(first)
+    x = torch.cat([stacked.observations, stacked.actions], 2)
+    with torch.no_grad():
+        outs = forward(batched.critic, x)
+        grads, _ = backward(batched.critic, x, outs, (outs[-1] - stacked.rewards) * (2.0 / 64), weights=True)
+        for i, (m, s) in enumerate(zip(alone, first, strict=True)):
+            layers = mlp_networks(m)[2]
+            xi = torch.cat([s.observations, s.actions], 1)
+            o = _forward(layers, xi)
+            lone = dict((id(p), g) for p, g in _backward(layers, xi, o, ddpg_critic_grad(o[-1], s.rewards), True)[0])
+            for j, p in enumerate(p for lin in layers for p in (lin.weight, lin.bias)):
+                ref = lone[id(p)]
+                assert (grads[j][i].reshape(ref.shape) - ref).abs().max() <= 1e-6 * ref.abs().max()
+    for t in range(20):
+        samples = _samples(alone, t)
+        for m, s in zip(alone, samples, strict=True):
+            manual_ddpg_step(m, mlp_networks(m), s)
+        batched.step(Batch.stack(samples))
+    batched.write_back(together)
+    start = _learners(1, filled=False)[0].policy.state_dict()
+    for a, b in zip(alone, together, strict=True):
+        for (k, va), vb in zip(a.policy.state_dict().items(), b.policy.state_dict().values(), strict=True):
+            assert (va - vb).abs().max() < 1e-4, k
+    assert not torch.equal(together[0].policy.state_dict()["actor.mu.0.weight"], start["actor.mu.0.weight"])
+
+
+def test_a_batched_learner_does_not_see_the_others_batches():
+    """Learner 0's parameters after five batched steps are bit-identical whatever learner 1 is fed (and learner 1's
+    are not)."""
+    from gim.batched_ddpg import Batch, BatchedDDPG
+
+    models = _learners(2)
+    results = []
+    for other_seed in (0, 1):
+        batched = BatchedDDPG.from_models(_learners(2, filled=False))
+        for t in range(5):
+            mine = _samples(models[:1], t)[0]
+            np.random.seed(77 + 100 * other_seed + t)
+            batched.step(Batch.stack([mine, models[1].replay_buffer.sample(64)]))
+        results.append([p.clone() for p in batched.actor.params() + batched.critic.params()])
+    assert all(torch.equal(a[0], b[0]) for a, b in zip(*results, strict=True))
+    assert not all(torch.equal(a[1], b[1]) for a, b in zip(*results, strict=True))
