@@ -85,3 +85,34 @@ def test_same_seed_gives_the_same_trajectory(make):
         traj = [obs] + [env.step(a)[0] for a in acts]
         runs.append(np.array(traj))
     np.testing.assert_array_equal(runs[0], runs[1])
+
+
+def test_the_ray_batch_gives_what_pybullets_client_and_the_class_table_give(make):
+    """``Simulation.cast_rays`` (pybullet called directly, one shifted class table) against BulletClient's own
+    ``rayTestBatch`` and ``classes_of``, for the camera's rays (zones included) and the sonar's, at 20 poses of
+    a TS layout: the same fractions, classes and body ids, bit for bit."""
+    from gim.envs.camera import SOLID, ZONE
+
+    env = make(TreasureSearchEnv)
+    env.reset(seed=0)
+    u = env.unwrapped
+    sim, rng = u.sim, np.random.default_rng(0)
+    hit_classes = set()
+    for _ in range(20):
+        pose = (*rng.uniform(-1.2, 1.2, 2), rng.uniform(-np.pi, np.pi))
+        for start, end, mask in (
+            (*u.sensors.rays(pose), SOLID),
+            (
+                np.tile([*pose[:2], 0.1], (64, 1)),
+                np.column_stack([rng.uniform(-3, 3, (64, 2)), np.full(64, 0.1)]),
+                SOLID | ZONE,
+            ),
+        ):
+            frac, cls, uid = sim.cast_rays(start, end, mask)
+            hits = sim.client.rayTestBatch(start.tolist(), end.tolist(), collisionFilterMask=mask)
+            want_uid = np.array([h[0] for h in hits], dtype=np.int64)
+            np.testing.assert_array_equal(uid, want_uid)
+            np.testing.assert_array_equal(frac, np.where(want_uid >= 0, [h[2] for h in hits], 1.0))
+            np.testing.assert_array_equal(cls, sim.classes_of(want_uid))
+            hit_classes.update(cls.tolist())
+    assert len(hit_classes) >= 3  # walls, treasures or zones, and nothing: the table was exercised

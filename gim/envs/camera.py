@@ -122,7 +122,8 @@ class Camera:
         """The camera part of the observation, values in [0, 1]."""
         if self.format == "compact":
             depth = np.where(frame.cls == NO_CLASS, 1.0, frame.depth / self.max_depth)
-            return np.concatenate([np.clip(depth, 0.0, 1.0), class_grey(frame.cls)]).astype(np.float32)
+            depth = np.minimum(np.maximum(depth, 0.0), 1.0)  # np.clip's values, without its dispatch
+            return np.concatenate([depth, class_grey(frame.cls)]).astype(np.float32)
         return self.image(frame).reshape(-1)
 
     def image(self, frame: CameraFrame) -> np.ndarray:

@@ -78,4 +78,4 @@ class ProximitySensors:
         start, end = self.rays(pose)
         frac, _, _ = self.sim.cast_rays(start, end, SOLID)
         dist = frac * (self.range + INSET) - INSET
-        return np.clip(dist / self.range, 0.0, 1.0)
+        return np.minimum(np.maximum(dist / self.range, 0.0), 1.0)  # np.clip's values, without its dispatch

@@ -10,6 +10,7 @@ with what and what each kind of ray sees.
 from __future__ import annotations
 
 import contextlib
+import functools
 import os
 from dataclasses import dataclass
 
@@ -104,6 +105,11 @@ class Simulation:
         #: body id -> index into OBJECT_CLASSES (only bodies the camera sees)
         self.body_class: dict[int, int] = {}
         self._class_lut = np.full(1, NO_CLASS, dtype=np.int64)
+        #: the same table shifted by one, NO_CLASS at both ends: ``[uid + 1]`` for a ray's hit (-1 is no hit), any
+        #: id past the table clipped to its last entry
+        self._hit_class = np.full(3, NO_CLASS, dtype=np.int64)
+        # BulletClient's attribute lookup wraps every call in a new ``partial``; the rays call pybullet directly
+        self._ray_test = functools.partial(pybullet.rayTestBatch, physicsClientId=self.client._client)
 
     # -- bodies ---------------------------------------------------------
     def add_box(self, box: Box, rgba: tuple[float, float, float, float], solid: bool) -> int:
@@ -121,6 +127,7 @@ class Simulation:
         self._class_lut = np.full(max(self.body_class) + 2, NO_CLASS, dtype=np.int64)
         for uid, cls in self.body_class.items():
             self._class_lut[uid] = cls
+        self._hit_class = np.concatenate([[NO_CLASS], self._class_lut, [NO_CLASS]])
         return body
 
     def move_body(self, body: int, xy: tuple[float, float], z: float) -> None:
@@ -138,11 +145,12 @@ class Simulation:
 
     def cast_rays(self, origins: np.ndarray, ends: np.ndarray, mask: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Cast rays in one batch; return (hit fraction in [0, 1], hit class, hit body id)."""
-        hits = self.client.rayTestBatch(origins.tolist(), ends.tolist(), collisionFilterMask=mask)
-        uid = np.array([h[0] for h in hits], dtype=np.int64)
-        frac = np.array([h[2] for h in hits], dtype=np.float64)
-        frac = np.where(uid >= 0, frac, 1.0)
-        return frac, self.classes_of(uid), uid
+        hits = self._ray_test(origins.tolist(), ends.tolist(), collisionFilterMask=mask)
+        pairs = np.array([(h[0], h[2]) for h in hits])  # float64: body ids are small integers, held exactly
+        uid = pairs[:, 0].astype(np.int64)
+        frac = np.where(uid >= 0, pairs[:, 1], 1.0)
+        # classes_of(uid) for ids >= -1 (all a ray returns), by one lookup
+        return frac, self._hit_class[np.minimum(uid + 1, len(self._hit_class) - 1)], uid
 
     def classes_of(self, uids: np.ndarray) -> np.ndarray:
         """Object class of each body id (NO_CLASS for the floor, robot and nothing)."""
