@@ -22,6 +22,7 @@ from pathlib import Path
 
 from omegaconf import DictConfig
 
+from gim.bench.price import run_seconds, step_costs
 from gim.config import compose
 from gim.envs.scenarios import scenarios
 from gim.launch import run_sweep
@@ -38,66 +39,6 @@ def finished_runs(runs_dir: str | Path, kinds: tuple[str, ...], seeds: int, mark
 
 #: the projection a sweep's jobs read (set by :func:`reproduce`, inherited by the launcher's worker processes)
 ETA_ENV = "GIM_REPRODUCE_ETA"
-
-
-def step_costs(overrides: list[str], steps: int = 300, updates: int = 40) -> dict[str, float]:
-    """Seconds per control step on this machine, one thread, measured in a few seconds: a floor's step (the env
-    step plus an actor forward, about 15 % of a step); a learner's (that plus one gradient step of phase 2's
-    DDPG on a filled buffer: every learner makes one per control step); TLO's (its vector critic's update); the
-    ceiling's (its planner on SAR).  SB3's work around a step is not in it, so the projection is "about"."""
-    import torch
-
-    from gim.bench import _filled, box_env, env_steps_per_second, oracle_step_seconds
-    from gim.ddpg import PolicyDDPG, make_ddpg
-    from gim.envs import make_env
-    from gim.morl.methods.tlo import TLODDPG
-
-    env = make_env(compose([*overrides, "scenario=ts"]))
-    env_s = 1.0 / env_steps_per_second(env, steps)
-    obs_dim = int(env.observation_space.shape[0])
-    env.close()
-
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    try:
-        d = compose([*overrides, "method=im_morl"]).method.ddpg
-        model = _filled(make_ddpg(PolicyDDPG, box_env(obs_dim), d, 0), 500)
-        tlo = _filled(make_ddpg(TLODDPG, box_env(obs_dim), d, 0, n_objectives=2), 500, n_objectives=2)
-        secs = []
-        for m in (model, tlo):
-            m.train(5, int(m.batch_size))
-            start = time.perf_counter()
-            m.train(updates, int(m.batch_size))
-            secs.append((time.perf_counter() - start) / updates)
-        oracle_s = oracle_step_seconds(overrides, episodes=1)
-    finally:
-        torch.set_num_threads(threads)
-    floor = env_s * 1.15
-    return {"floor": floor, "learner": floor + secs[0], "tlo": floor + secs[1], "oracle": oracle_s}
-
-
-def run_seconds(cfg: DictConfig, costs: dict[str, float]) -> dict[str, float]:
-    """Projected seconds of one run of each kind at ``cfg``'s budget, every episode at its full length (a TS
-    episode ends sooner, at a treasure).  Phase 1: ``cycles x episodes_per_cycle`` practice episodes (a
-    gradient step per control step) and ``cycles x 10 skills x eval_episodes`` evaluation episodes; phase 2:
-    the training and the test episodes (the test phase learns online) for a learner, the test episodes only for
-    a floor or the ceiling.  ``costs``: seconds per control step of ``learner``, ``floor`` and ``oracle``, and
-    optionally of a method by its name (``tlo``...), of phase 1's ``practise`` and ``eval`` steps (default:
-    a learner's and a floor's)."""
-    steps = int(cfg.env.sim.episode_steps)
-    sl, p = cfg.skill_learning, cfg.protocol
-    test = 10 * int(p.test_episodes) * steps
-    practise, evaluate = costs.get("practise", costs["learner"]), costs.get("eval", costs["floor"])
-    out = {"skills": int(sl.cycles) * steps * (int(sl.episodes_per_cycle) * practise)}
-    out["skills"] += int(sl.cycles) * 10 * int(sl.eval_episodes) * steps * evaluate
-    for name, m in registry().items():
-        if m.role == "ceiling":
-            out[name] = test * costs["oracle"]
-        elif m.role == "floor":
-            out[name] = test * costs["floor"]
-        else:
-            out[name] = (int(p.train_episodes) * steps + test) * costs.get(name, costs["learner"])
-    return out
 
 
 def _finished_seconds(runs_dir: Path, seeds: int, names: tuple[str, ...], secs: dict[str, float]) -> float:

@@ -82,9 +82,8 @@ def test_the_time_limit_is_in_the_spec_and_agrees_with_the_envs_own_truncation()
     import gymnasium as gym
     import numpy as np
 
-    import gim  # noqa: F401  (registers the ids)
-    from gim._ids import EPISODE_STEPS
     from gim.config import SimConfig
+    from gim.envs.ids import EPISODE_STEPS
 
     assert EPISODE_STEPS == SimConfig().episode_steps
     env = gym.make("gim/TreasureSearch-v0", layout_seed=0)

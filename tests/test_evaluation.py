@@ -5,13 +5,13 @@ import itertools
 import numpy as np
 import pytest
 
-from gim.evaluation.metrics import (
+from gim.metrics import (
     hypervolume,
     nondominated,
     normalised_hypervolumes,
     sum_of_median_rewards,
 )
-from gim.evaluation.stats import comparison_table, holm, min_wilcoxon_p, paired_wilcoxon, percentage_improvement
+from gim.stats import comparison_table, holm, min_wilcoxon_p, paired_wilcoxon, percentage_improvement
 
 
 def test_sum_of_median_rewards_on_a_toy_run():

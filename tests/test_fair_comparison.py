@@ -9,7 +9,11 @@ import pytest
 
 from gim.config import compose, config_dir
 from gim.errors import UserError
-from gim.evaluation.rules import (
+from gim.morl.methods import method_class, methods
+from gim.morl.methods.base import Floor, play
+from gim.morl.methods.ols import CornerSearch
+from gim.morl.protocol import run_protocol, train_block_sizes
+from gim.morl.rules import (
     PAPER_RULES,
     TEST_LEARNING,
     older_rules,
@@ -17,10 +21,6 @@ from gim.evaluation.rules import (
     rules_of,
     updates_per_control_step,
 )
-from gim.morl.methods import method_class, methods
-from gim.morl.methods.base import Floor, play
-from gim.morl.methods.ols import CornerSearch
-from gim.morl.protocol import run_protocol, train_block_sizes
 
 from conftest import constant_library
 

@@ -5,7 +5,7 @@ import pytest
 
 
 def test_a_runs_front_metrics_follow_morl_baselines_definitions_on_a_hand_computed_front():
-    from gim.evaluation.metrics import expected_utility, front_metrics, front_of, sparsity
+    from gim.metrics import expected_utility, front_metrics, front_of, sparsity
 
     points = np.array([[1.0, 5.0], [3.0, 3.0], [3.0, 3.0], [5.0, 1.0], [2.0, 2.0]])  # a duplicate, a dominated point
     front = front_of(points)
@@ -21,7 +21,7 @@ def test_a_runs_front_metrics_follow_morl_baselines_definitions_on_a_hand_comput
 
 
 def test_a_reference_point_of_the_wrong_length_gives_no_hypervolume_and_no_crash():
-    from gim.evaluation.metrics import front_metrics
+    from gim.metrics import front_metrics
 
     m = front_metrics(np.array([[1.0, 2.0]]), [[0.5, 0.5]], np.array([0.0, 0.0, 0.0]))
     assert np.isnan(m["hypervolume"]) and m["cardinality"] == 1.0 and m["expected_utility"] == 1.5

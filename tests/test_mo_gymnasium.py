@@ -15,7 +15,7 @@ from mo_gymnasium.wrappers import (
     MORecordEpisodeStatistics,
 )
 
-import gim  # noqa: F401  (registers the ids)
+import gim.envs  # noqa: F401  (registers the ids)
 from gim.envs import env_ids
 
 SCENARIO_IDS = [env_ids()[s] for s in ("sar", "ts", "rg")]
@@ -27,10 +27,12 @@ def _py(code: str) -> str:
     return out.stdout.strip()
 
 
-def test_import_gim_registers_the_ids_before_or_after_gymnasium_and_the_cli_stays_light():
+def test_import_gim_envs_or_register_gives_the_ids_and_the_cli_stays_light():
     make = "e = gym.make('gim/TreasureSearch-v0', disable_env_checker=True); print(e.unwrapped.reward_dim)"
-    assert _py(f"import gim\nimport gymnasium as gym\n{make}") == "2"
-    assert _py(f"import gymnasium as gym\nimport gim\n{make}") == "2"
+    assert _py(f"import gim.envs\nimport gymnasium as gym\n{make}") == "2"
+    assert _py(f"import gymnasium as gym\nimport gim\ngim.register()\n{make}") == "2"
+    # Gymnasium's own "module:id" form imports the module first
+    assert _py("import gymnasium as gym\nprint(gym.make('gim.envs:gim/TreasureSearch-v0').unwrapped.reward_dim)") == "2"
     # `gim --help` imports neither Gymnasium nor torch
     assert _py("import sys, gim.cli; print('gymnasium' in sys.modules, 'torch' in sys.modules)") == "False False"
 

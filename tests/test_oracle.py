@@ -5,7 +5,7 @@ import pandas as pd
 import pytest
 
 from gim.config import compose
-from gim.evaluation.metrics import normalised_score
+from gim.metrics import normalised_score
 from gim.morl.methods import methods, registry
 from gim.morl.methods.oracle import heading_action
 from gim.morl.protocol import run_protocol

@@ -232,7 +232,7 @@ def test_each_report_links_the_runs_it_summarised_without_overwriting_an_earlier
     and a phase-2 run logs phase 2's params only, with the code's commit, and its front metrics."""
     import mlflow
 
-    from gim.evaluation.metrics import front_metrics
+    from gim.metrics import front_metrics
 
     env = dict(os.environ, MLFLOW_TRACKING_URI=f"sqlite:///{tmp_path}/mlflow.db")
     for seed in (0, 1):

@@ -1,67 +1,22 @@
-"""A new scenario is one class and one config file: built here in the test folder alone, registered, checked
-with Gymnasium's env checker and run through a smoke ``gim morl run``."""
+"""A new scenario is one class and one config file: built in the test folder alone (``beacon_scenario.py``),
+registered, checked with Gymnasium's env checker and run through a smoke ``gim morl run``."""
 
 import json
 import shutil
-from dataclasses import dataclass
 
 import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-from gim.config import ScenarioConfig, compose, config_dir
-from gim.envs.scenarios.base import Scenario, SceneObject, Zone, distance
-
-
-class Beacon(Scenario):
-    """Stay near the beacon, quickly.
-
-    ## Description
-    One gold pillar, the beacon, somewhere in the arena.
-
-    ## Reward Space
-    ``[r_beacon, r_time]``: ``+bonus`` on every step the robot's centre is within ``radius`` of the beacon,
-    -1 on every step.
-
-    ## Episode End
-    Truncated after 150 steps.
-    """
-
-    name = "beacon"
-    env_id = "gim/Beacon-v0"
-    label = "BEACON"
-    objectives = ("beacon", "time")
-
-    @dataclass
-    class Config(ScenarioConfig):
-        name: str = "beacon"
-        bonus: float = 2.0
-        radius: float = 0.6
-
-    config_cls = Config
-
-    def __init__(self, cfg) -> None:
-        super().__init__(cfg)
-        self.reward_low, self.reward_high = (0.0, -1.0), (cfg.bonus, 0.0)
-
-    def layout(self, rng, place):
-        return [SceneObject("gold", place(rng, 1, [])[0])]
-
-    def zones(self, obj):
-        return [Zone("circle", self.cfg.radius, (0.9, 0.8, 0.1, 0.15))]
-
-    def step(self, env, rng):
-        near = distance(np.array(env.pose[:2]), env.objects[0].xy) <= self.cfg.radius
-        return np.array([self.cfg.bonus * near, -1.0], dtype=np.float32), False, {"near": bool(near)}
-
+from gim.config import compose, config_dir
 
 BEACON_YAML = """defaults:
   - beacon_schema
   - _self_
 
 name: beacon
-target: test_scenario_registry:Beacon
+target: beacon_scenario:Beacon
 bonus: 3.0
 tlo_objective: 0
 tlo_thresholds: [10.0, 50.0]
@@ -88,7 +43,7 @@ def test_a_new_scenario_registers_its_id_config_and_objectives_and_passes_check_
     from gim.envs.scenarios import registry, scenarios
     from gim.envs.wrappers import LinearScalarisation
 
-    assert registry()["beacon"] == "test_scenario_registry:Beacon"
+    assert registry()["beacon"] == "beacon_scenario:Beacon"
     assert "beacon" in scenarios() and "arena" not in scenarios()
     cfg = compose(["scenario=beacon", "scenario.radius=0.8"])
     assert cfg.scenario.bonus == 3.0 and cfg.scenario.radius == 0.8  # the YAML and an override reach the schema

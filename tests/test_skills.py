@@ -14,7 +14,7 @@ from safetensors.torch import load_file
 
 from gim.config import compose
 from gim.errors import UserError
-from gim.evaluation.metrics import exploration_ratio, success_ratio_last_cycles
+from gim.metrics import exploration_ratio, success_ratio_last_cycles
 from gim.skills import rewards as R
 from gim.skills.env import SkillEnv, view_side
 from gim.skills.library import SkillLibrary, actor_network

@@ -5,15 +5,6 @@ import pandas as pd
 import pytest
 
 from gim.evaluation.claims import learned_table, phase1_claims, phase2_claims, scenario_stats
-from gim.evaluation.stats import (
-    comparison_table,
-    exact_signed_rank_p,
-    hodges_lehmann,
-    min_wilcoxon_p,
-    paired_wilcoxon,
-    signed_rank_null_cdf,
-    vargha_delaney_a12,
-)
 from gim.evaluation.verdicts import (
     CONTRADICTED,
     NOT_REPRODUCED,
@@ -29,6 +20,15 @@ from gim.evaluation.verdicts import (
     skills_verdict,
 )
 from gim.skills.rewards import SKILL_NAMES
+from gim.stats import (
+    comparison_table,
+    exact_signed_rank_p,
+    hodges_lehmann,
+    min_wilcoxon_p,
+    paired_wilcoxon,
+    signed_rank_null_cdf,
+    vargha_delaney_a12,
+)
 
 TEN = range(10)
 

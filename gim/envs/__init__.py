@@ -7,7 +7,7 @@ Importing this package registers the Gymnasium id of every registered scenario
 
 from __future__ import annotations
 
-from gim._ids import env_ids, register_envs
+from gim.envs.ids import env_ids, register_envs
 
 register_envs()
 

@@ -16,12 +16,12 @@ import gymnasium as gym
 import numpy as np
 from omegaconf import OmegaConf
 
-from gim.config import EnvConfig, ScenarioConfig
 from gim.envs.arena import WALL_THICKNESS, arena_boxes, sample_free_positions
 from gim.envs.camera import Camera, CameraFrame
 from gim.envs.nonstationary import layout_after_moves, moves_before
 from gim.envs.robot import Robot
 from gim.envs.scenarios.base import Scenario, SceneObject
+from gim.envs.schema import EnvConfig, ScenarioConfig
 from gim.envs.sensors import N_SENSORS, ProximitySensors
 from gim.envs.sim import CLASS_RGBA, Box, Simulation
 

@@ -14,7 +14,6 @@ import numpy as np
 import pandas as pd
 
 from gim.evaluation.records import per_seed
-from gim.evaluation.stats import comparison_table, holm, paired_wilcoxon
 from gim.evaluation.verdicts import (
     FLOOR_MISSING,
     UNTESTABLE,
@@ -30,6 +29,7 @@ from gim.evaluation.verdicts import (
     skills_verdict,
 )
 from gim.skills.rewards import SKILL_NAMES
+from gim.stats import comparison_table, holm, paired_wilcoxon
 
 OURS = "gim_morl"
 PAPER_SCENARIOS = ("sar", "ts", "rg")  # the scenarios the paper's claims are about

@@ -22,7 +22,6 @@ import numpy as np
 import pandas as pd
 
 from gim.evaluation.records import per_seed
-from gim.evaluation.stats import ALPHA, holm, paired_wilcoxon
 from gim.evaluation.verdicts import significance_verdict
 from gim.morl.drift import (
     SHIFT_WINDOW,
@@ -32,6 +31,7 @@ from gim.morl.drift import (
     false_alarms_per_100,
     pooled_shift_p,
 )
+from gim.stats import ALPHA, holm, paired_wilcoxon
 
 OURS = "gim_morl"
 

@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 from gim.errors import UserError
-from gim.evaluation.metrics import hypervolume, nondominated, normalised_hypervolumes, normalising_hypervolume
+from gim.metrics import hypervolume, nondominated, normalised_hypervolumes, normalising_hypervolume
 from gim.skills.rewards import SKILL_NAMES
 
 

@@ -32,7 +32,6 @@ from gim.evaluation.claims import (
     scenario_stats,
     skill_table,
 )
-from gim.evaluation.metrics import normalised_score
 from gim.evaluation.records import (
     Records,
     add_hypervolume,
@@ -43,10 +42,11 @@ from gim.evaluation.records import (
     report_scenarios,
     scenario_label,
 )
-from gim.evaluation.rules import RULES_VERSION, older_rules, rule_differences
 from gim.evaluation.skill_tables import check_table, choice_table
+from gim.metrics import normalised_score
 from gim.morl.methods import label as _label
 from gim.morl.methods import methods as registered
+from gim.morl.rules import RULES_VERSION, older_rules, rule_differences
 from gim.skills.rewards import SKILL_NAMES
 
 __all__ = ["build_report", "load_records", "method_key", "records_from_mlflow", "write_report", "LABEL"]

@@ -9,7 +9,7 @@ Every claim gets exactly one verdict:
   without significance;
 - ``untestable``, with its reason: runs are missing; neither method of a
   comparison beat the floors there (they learned nothing, so their order says nothing);
-  the attainable p (:mod:`gim.evaluation.stats`) is at least 0.05; the
+  the attainable p (:mod:`gim.stats`) is at least 0.05; the
   quantity is degenerate (every value 0).
 
 A method *learned* in a scenario and group if it beats both floors with Holm
@@ -32,7 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gim.evaluation.stats import ALPHA, comparison_table
+from gim.stats import ALPHA, comparison_table
 
 REPRODUCED, CONTRADICTED, NOT_REPRODUCED, UNTESTABLE = "reproduced", "contradicted", "not reproduced", "untestable"
 RANGE_SHARE = 0.1  # a reward sum's percentage needs a comparator mean of at least this share of the range

@@ -344,8 +344,8 @@ def _finish(cfg: DictConfig, out: Path, rows: list[dict], method, prefs, mlflow_
     import pandas as pd
 
     from gim.checkpoint import save_policies
-    from gim.evaluation.metrics import front_metrics, sum_of_median_rewards
-    from gim.evaluation.rules import rules_of
+    from gim.metrics import front_metrics, sum_of_median_rewards
+    from gim.morl.rules import rules_of
 
     df = pd.DataFrame(rows)
     df.to_csv(out / "episodes.csv", index=False)

@@ -29,7 +29,7 @@ from gim import runs
 from gim.checkpoint import load_model, load_state, model_files, save_model, save_state
 from gim.ddpg import SkillDDPG, configure_torch, make_ddpg
 from gim.errors import UserError
-from gim.evaluation.metrics import exploration_ratio, success_ratio_last_cycles
+from gim.metrics import exploration_ratio, success_ratio_last_cycles
 from gim.runs import stream_seed
 from gim.skills.env import SkillEnv
 from gim.skills.library import SkillLibrary

@@ -43,7 +43,7 @@ def _registry(folder: str) -> dict[str, str]:
 
 def registry() -> dict[str, str]:
     """Every scenario of ``conf/scenario/``: name -> ``module:Class``."""
-    from gim.config import config_dir
+    from gim.paths import config_dir
 
     return _registry(str(config_dir() / "scenario"))
 

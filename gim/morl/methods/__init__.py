@@ -51,7 +51,7 @@ def _registry(folder: str) -> dict[str, MethodSpec]:
 
 def registry() -> dict[str, MethodSpec]:
     """Every method of ``conf/method/``, by name (sorted)."""
-    from gim.config import config_dir
+    from gim.paths import config_dir
 
     return _registry(str(config_dir() / "method"))
 
