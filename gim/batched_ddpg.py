@@ -127,7 +127,7 @@ class BatchedDDPG:
 
     @classmethod
     def from_models(cls, models: list) -> BatchedDDPG:
-        from gim.ddpg import mlp_networks
+        from gim.ddpg_step import mlp_networks
 
         nets = [mlp_networks(m) for m in models]
         if any(n is None for n in nets):
@@ -176,7 +176,7 @@ class BatchedDDPG:
 
     def write_back(self, models: list) -> None:
         """Copy learner ``i``'s parameters (networks and targets) into ``models[i]``."""
-        from gim.ddpg import mlp_networks
+        from gim.ddpg_step import mlp_networks
 
         with th.no_grad():
             for i, m in enumerate(models):

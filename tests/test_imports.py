@@ -21,7 +21,21 @@ import gim
 
 ROOT = Path(gim.__file__).parent
 FLOORS = [
-    {"errors", "paths", "runs", "ranges", "metrics", "stats", "ddpg", "batched_ddpg", "checkpoint", "tracking", ""},
+    {
+        "errors",
+        "paths",
+        "runs",
+        "ranges",
+        "metrics",
+        "stats",
+        "device",
+        "ddpg_step",
+        "ddpg",
+        "batched_ddpg",
+        "checkpoint",
+        "tracking",
+        "",
+    },
     {"envs"},
     {"config"},
     {"skills"},

@@ -361,7 +361,7 @@ def test_n_batched_learners_each_get_what_they_would_get_alone():
     one with ``manual_ddpg_step`` on the same batches: the gradients within the products' rounding (1e-6
     relative), the parameters after 20 steps within a tenth of one Adam step (lr 1e-3)."""
     from gim.batched_ddpg import Batch, BatchedDDPG, backward, forward
-    from gim.ddpg import _backward, _forward, ddpg_critic_grad, manual_ddpg_step, mlp_networks
+    from gim.ddpg_step import _backward, _forward, ddpg_critic_grad, manual_ddpg_step, mlp_networks
 
     alone, together = _learners(3), _learners(3, filled=False)
     batched = BatchedDDPG.from_models(together)

@@ -129,7 +129,8 @@ def bench_batched(overrides: list[str], ns: tuple[int, ...] = (1, 2, 5, 10), upd
     import torch
 
     from gim.batched_ddpg import Batch, BatchedDDPG
-    from gim.ddpg import PolicyDDPG, make_ddpg, manual_ddpg_step, mlp_networks, resolve_device
+    from gim.ddpg import PolicyDDPG, make_ddpg, resolve_device
+    from gim.ddpg_step import manual_ddpg_step, mlp_networks
 
     cfg = compose(["method=im_morl", *overrides])
     d = cfg.method.ddpg

@@ -215,7 +215,7 @@ class SkillCriticHDDPG(HDDPG):
         import torch as th
         import torch.nn.functional as F
 
-        from gim.ddpg import mlp_networks, soft_update, target_pairs
+        from gim.ddpg_step import mlp_networks, soft_update, target_pairs
 
         self.policy.set_training_mode(True)
         self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
@@ -256,7 +256,7 @@ def skill_critic_step(model, nets: tuple, d) -> None:
     element-wise operations as the autograd path, so the same numbers (``tests/test_speed.py``)."""
     import torch as th
 
-    from gim.ddpg import _adam, _backward, _forward, soft_update, target_pairs
+    from gim.ddpg_step import _adam, _backward, _forward, soft_update, target_pairs
 
     actor, _, critic, critic_target = nets
     n = model.critic.n_skills

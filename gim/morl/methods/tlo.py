@@ -28,15 +28,8 @@ from stable_baselines3.common.torch_layers import create_mlp
 from stable_baselines3.td3.policies import TD3Policy
 from torch import nn
 
-from gim.ddpg import (
-    ActsFromTheStart,
-    LeanActing,
-    frozen,
-    manual_ddpg_step,
-    mlp_networks,
-    soft_update,
-    target_pairs,
-)
+from gim.ddpg import ActsFromTheStart, LeanActing, frozen
+from gim.ddpg_step import manual_ddpg_step, mlp_networks, soft_update, target_pairs
 from gim.morl.methods.base import Method, best_by_value, keeps_adapted
 from gim.morl.replay import VectorRewardReplayBuffer
 
