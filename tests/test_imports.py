@@ -3,7 +3,8 @@
 Every ``from gim... import`` and ``import gim...`` in every module counts, at module level or inside a function.
 The floors, lowest first:
 
-- the ground: pure metrics and statistics, errors, paths, the run folders, the learner (``ddpg``, its batched
+- the ground: pure metrics and statistics, the config schema of the learners and the phases, errors, paths, the
+  run folders, the learner (``ddpg``, its batched
   form), checkpoints, MLflow tracking: modules that import only each other;
 - ``gim/envs`` (the simulation, the scenarios and their schema);
 - ``gim/config.py`` (the whole schema, composed from the envs' and the rest);
@@ -21,21 +22,9 @@ import gim
 
 ROOT = Path(gim.__file__).parent
 FLOORS = [
-    {
-        "errors",
-        "paths",
-        "runs",
-        "ranges",
-        "metrics",
-        "stats",
-        "device",
-        "ddpg_step",
-        "ddpg",
-        "batched_ddpg",
-        "checkpoint",
-        "tracking",
-        "",
-    },
+    # the ground
+    {"errors", "paths", "runs", "ranges", "schema", "metrics", "stats", "device", "ddpg_step", "ddpg", "batched_ddpg"}
+    | {"checkpoint", "tracking", ""},
     {"envs"},
     {"config"},
     {"skills"},

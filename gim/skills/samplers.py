@@ -24,11 +24,12 @@ skill can go untried for a whole run when ``rho_t`` keeps changing bins
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
 
 import numpy as np
 import torch
 from torch import nn
+
+from gim.schema import CompetenceProgressConfig as GimeParams  # GIME's parameters: the schema's, one definition
 
 
 class Sampler(ABC):
@@ -74,18 +75,6 @@ def predictor_network(n_inputs: int = 10, dropout: float = 0.35) -> nn.Sequentia
         nn.Linear(8, 1),
         nn.Sigmoid(),
     )
-
-
-@dataclass
-class GimeParams:
-    lr: float = 0.085  # the paper's alpha
-    dropout: float = 0.35
-    epochs: int = 5  # predictor updates per cycle
-    bins: int = 10  # discretisation of rho_t
-    q_alpha: float = 0.3
-    q_gamma: float = 0.5
-    epsilon: float = 0.1
-    q_init: float = 0.5
 
 
 class GimeSampler(Sampler):
