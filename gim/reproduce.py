@@ -27,7 +27,7 @@ from gim.config import compose
 from gim.envs.scenarios import scenarios
 from gim.launch import run_sweep
 from gim.morl.methods import methods, registry
-from gim.morl.protocol import sweep_preflight
+from gim.morl.preflight import sweep_preflight
 
 
 def finished_runs(runs_dir: str | Path, kinds: tuple[str, ...], seeds: int, marker: str) -> int:

@@ -87,7 +87,7 @@ def throwaway_library(cfg, folder):
 def _library_for_timing(cfg, folder):
     """The newest library under ``runs_dir``, or a throwaway one of the same shapes (timing only)."""
     from gim.errors import UserError
-    from gim.morl.protocol import resolve_library
+    from gim.morl.preflight import resolve_library
     from gim.skills.library import SkillLibrary
 
     try:

@@ -276,3 +276,54 @@ def write_report(md: str, figs: dict[str, bytes], out: Path) -> tuple[Path, Path
         f"<style>{style}</style></head><body>{body}</body></html>"
     )
     return out / "report.html", out / "report.md"
+
+
+def seed_range(text: str) -> list[int]:
+    """``0-5`` -> ``[0, ..., 5]``, ``3`` -> ``[3]`` (UserError, one line, for anything else)."""
+    try:
+        a, _, b = text.partition("-")
+        lo, hi = int(a), int(b or a)
+    except ValueError as exc:
+        raise UserError(f"bad --seeds '{text}'; write a range like 0-5") from exc
+    if lo < 0 or hi < lo:
+        raise UserError(f"bad --seeds '{text}': a range runs upwards from 0, like {min(lo, hi)}-{max(lo, hi)}")
+    return list(range(lo, hi + 1))
+
+
+def make_report(
+    compare: str, runs: Path | None, experiment: str | None, out: Path | None, seeds: str | None, overrides: list[str]
+) -> tuple[Path, Path, dict, Records]:
+    """``gim report``: the records (a runs folder, or an MLflow experiment), the report written to ``out``
+    (default ``<runs_dir>/report``) and logged as an MLflow run; returns the HTML and Markdown paths, the result
+    and the records."""
+    import tempfile
+
+    from gim.config import compose
+    from gim.envs.scenarios import scenarios
+    from gim.runs import check_writable
+
+    methods = list(dict.fromkeys(method_key(m) for m in compare.split(",") if m.strip()))  # case-folded, once each
+    if not methods:
+        raise UserError("--compare is empty; name methods like ols,tlo,im-morl")
+    cfg = compose(overrides)
+    references = {s: list(compose([f"scenario={s}"]).scenario.hv_reference) for s in scenarios()}
+    expected = seed_range(seeds) if seeds else None
+    if experiment:
+        source = records_from_mlflow(experiment, cfg.runs_dir, Path(tempfile.mkdtemp(prefix="gim-records-")))
+    else:
+        source = runs or Path(cfg.runs_dir)
+    records = load_records(source)
+    md, figs, result = build_report(records, methods, references, expected, runs=source)
+    target = out or (Path(cfg.runs_dir) / "report")
+    check_writable(target, "--out")
+    html, mdfile = write_report(md, figs, target)
+    inputs = {
+        "records": experiment and f"mlflow experiment {experiment}" or str(Path(source).resolve()),
+        "compare": ",".join(methods),
+        "seeds": seeds or "as found",
+        "out": str(Path(target).resolve()),
+        "budgets": ",".join(sorted(set(result["df"].budget))) if not result["df"].empty else "n/a",
+        "runs_dir": str(cfg.runs_dir),
+    }
+    log_statistics(result, target, cfg.experiment, cfg.runs_dir, records.morl, inputs)
+    return html, mdfile, result, records

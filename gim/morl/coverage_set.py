@@ -31,7 +31,7 @@ class CoverageSetAgent:
     def __init__(self, folder: str | Path, **overrides: str) -> None:
         from gim.morl.methods import method_class
         from gim.morl.playback import load_run, run_skill_line
-        from gim.morl.protocol import resolve_library
+        from gim.morl.preflight import resolve_library
 
         self.run = load_run(folder, **overrides)
         cfg = self.run.cfg

@@ -80,7 +80,7 @@ def load_run(folder: str | Path, **overrides: str) -> FinishedRun:
 
 def parse_weights(text: str) -> np.ndarray:
     """``0.3,0.7`` as an array of weights (UserError, one line, for anything else); checked against a scenario by
-    :func:`gim.morl.protocol.check_preference`."""
+    :func:`gim.morl.preflight.check_preference`."""
     try:
         return np.array([float(v) for v in text.split(",")], dtype=np.float64)
     except ValueError as exc:
@@ -173,7 +173,8 @@ def show_run(
     from gim.morl.hddpg import SkillExecution, decode_skill
     from gim.morl.methods import label, method_class
     from gim.morl.methods.base import EpisodeRecorder
-    from gim.morl.protocol import group_name, resolve_library
+    from gim.morl.preflight import resolve_library
+    from gim.morl.protocol import group_name
 
     cfg = run.cfg
     cls = method_class(cfg.method.name)

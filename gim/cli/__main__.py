@@ -1,0 +1,5 @@
+"""``python -m gim.cli``."""
+
+from gim.cli import main
+
+main()
