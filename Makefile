@@ -12,7 +12,7 @@ TEST_WORKERS ?= 2   # pytest-xdist processes (one per core here); 0 runs the sui
 export OMP_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
-.PHONY: install test bench bench-gpu reproduce lint clean
+.PHONY: install test bench bench-gpu reproduce lint clean slurm
 
 install: $(VENV)/.installed
 
@@ -36,6 +36,12 @@ bench-gpu: install
 	$(BIN)/gim bench update compute.device=cuda
 	$(BIN)/gim bench batched compute.device=cuda
 	$(BIN)/gim bench step compute.device=cuda
+
+# Debian's one-node SLURM (the daemons tests/test_slurm.py starts, and docs/scale-out.md's recipe); needs root
+SLURM_PACKAGES := slurmctld slurmd slurm-client munge
+slurm:
+	command -v slurmctld >/dev/null || { DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends $(SLURM_PACKAGES) \
+	  || { apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends $(SLURM_PACKAGES); }; }
 
 reproduce: install
 	$(BIN)/gim reproduce budget=$(BUDGET)

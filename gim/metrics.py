@@ -36,11 +36,6 @@ def normalised_score(method: float, best_floor: float, ceiling: float) -> float:
     return float((float(method) - float(best_floor)) / span) if np.isfinite(span) and span > 0 else float("nan")
 
 
-def median_per_preference(scalarised: list[list[float]]) -> np.ndarray:
-    """The median of each preference's scalarised test-episode returns."""
-    return np.array([float(np.median(r)) for r in scalarised])
-
-
 def nondominated(points: np.ndarray) -> np.ndarray:
     """The non-dominated rows of ``points`` (every objective maximised)."""
     import moocore

@@ -3,12 +3,19 @@
 import mo_gymnasium as mo_gym
 import numpy as np
 import pytest
+from tabular import (
+    lexicographic_value_iteration,
+    rollout,
+    tabular_model,
+    tlo_better,
+    tlo_greedy,
+    tlo_key,
+    tlo_value_iteration,
+)
 
 from gim.config import compose
 from gim.morl.methods.ols import corner_weights, max_possible_improvement, optimistic_linear_support
-from gim.morl.methods.tlo import tlo_better, tlo_greedy, tlo_key, tlo_value_iteration
 from gim.morl.protocol import run_protocol
-from gim.morl.tabular import lexicographic_value_iteration, rollout, tabular_model
 
 # -- OLS on a hand-computed two-objective partial CCS -----------------------
 

@@ -74,7 +74,6 @@ class SkillTrainer:
         self.envs = [SkillEnv(s, env_cfg, tau, make()) for s in SKILLS]
         self.eval_env = SkillEnv(SKILLS[0], env_cfg, tau, make())
         self.episode_steps = int(cfg.env.sim.episode_steps)
-        self._ddpg = SkillDDPG
         self.models = [
             make_ddpg(SkillDDPG, env, d, stream_seed(self.seed, k, 11), self.device, bool(cfg.compute.lean_update))
             for k, env in enumerate(self.envs)

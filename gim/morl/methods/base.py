@@ -213,3 +213,14 @@ def play(env: gym.Env, act: Callable[[np.ndarray], np.ndarray], seeds: list[int]
         while not done:
             obs, _, terminated, truncated, _ = env.step(act(obs))
             done = terminated or truncated
+
+
+def fresh_policy(model, seed: int) -> None:
+    """A newly initialised actor-critic with fresh optimisers for ``model`` (Algorithm 2, lines 1-2): the random
+    streams seeded (the global ones and the action space's own), then the policy built as SB3 builds it in
+    ``_setup_model`` (its private ``_create_aliases`` points ``actor``, ``critic`` and their targets at it)."""
+    model.set_random_seed(seed)
+    model.policy = model.policy_class(
+        model.observation_space, model.action_space, model.lr_schedule, **model.policy_kwargs
+    ).to(model.device)
+    model._create_aliases()

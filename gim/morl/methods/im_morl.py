@@ -20,10 +20,17 @@ from typing import Any
 import numpy as np
 
 from gim.checkpoint import load_policies, load_state, save_policies, save_state
-from gim.ddpg import PolicyDDPG, deterministic_actor, learn_episodes, make_ddpg, prepare_replay, resolve_device
+from gim.ddpg import (
+    PolicyDDPG,
+    deterministic_actor,
+    learn_episodes,
+    make_ddpg,
+    prepare_replay,
+    resolve_device,
+)
 from gim.envs.wrappers import LinearScalarisation
 from gim.morl.explorer import PreferenceExplorer
-from gim.morl.methods.base import EpisodeRecord, Method, play
+from gim.morl.methods.base import EpisodeRecord, Method, fresh_policy, play
 from gim.morl.replay import RelabellingReplayBuffer
 from gim.morl.rfpb import PolicyStore, Steppingstone, bootstrap, region_name
 from gim.runs import stream_seed
@@ -86,10 +93,7 @@ class IMMORL(Method):
     # -- Algorithm 1 + 2 per block -----------------------------------------
     def _fresh_policy(self, seed: int) -> None:
         """A newly initialised actor-critic with fresh optimisers (Algorithm 2, lines 1-2)."""
-        m = self.model
-        m.set_random_seed(seed)  # the global streams and the action space's own (warm-up actions)
-        m.policy = m.policy_class(m.observation_space, m.action_space, m.lr_schedule, **m.policy_kwargs).to(m.device)
-        m._create_aliases()
+        fresh_policy(self.model, seed)
 
     def _switch(self, preference: np.ndarray, seed: int) -> None:
         """RFPB on the change from the last preference to ``preference``; sets the optimiser's theta'."""

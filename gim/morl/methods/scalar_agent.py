@@ -4,9 +4,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from gim.ddpg import PolicyDDPG, deterministic_actor, learn_episodes, make_ddpg, prepare_replay, resolve_device
+from gim.ddpg import (
+    PolicyDDPG,
+    deterministic_actor,
+    learn_episodes,
+    make_ddpg,
+    prepare_replay,
+    resolve_device,
+)
 from gim.envs.wrappers import LinearScalarisation
-from gim.morl.methods.base import EpisodeRecord, EpisodeRecorder, estimate_split, play
+from gim.morl.methods.base import EpisodeRecord, EpisodeRecorder, estimate_split, fresh_policy, play
 from gim.morl.replay import RelabellingReplayBuffer
 from gim.runs import stream_seed
 
@@ -44,9 +51,7 @@ class ScalarAgent:
         m = self.model
         s = stream_seed(*seed_parts)
         self.recorder.unwrapped.rebuild()  # same physics history from every checkpoint on
-        m.set_random_seed(s)
-        m.policy = m.policy_class(m.observation_space, m.action_space, m.lr_schedule, **m.policy_kwargs).to(m.device)
-        m._create_aliases()
+        fresh_policy(m, s)
         if params:
             m.policy.load_state_dict(params)
         m.env.seed(stream_seed(*seed_parts, 7))

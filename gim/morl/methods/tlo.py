@@ -1,9 +1,9 @@
 """Thresholded lexicographic ordering (TLO; Gabor, Kalmar, Szepesvari 1998; Vamplew's reference ordering).
 
-The ordering (:func:`tlo_key`): objectives are compared in priority order by
+The ordering: objectives are compared in priority order by
 ``min(Q_i, tau_i)``; the last objective is unthresholded; remaining ties are
-broken by the raw values in priority order.  A tabular TLO learner
-(:func:`tlo_value_iteration`) validates it on deep-sea-treasure; for the
+broken by the raw values in priority order (a tabular TLO learner in
+``tests/tabular.py`` checks it on deep-sea-treasure).  For the
 robot scenarios a DDPG with a vector critic (one head per objective) learns
 an actor that maximises ``min(Q_primary, tau) + c * Q_secondary``, one policy
 per threshold of the scenario's grid (``scenario.tlo_thresholds`` on
@@ -32,48 +32,6 @@ from gim.ddpg import ActsFromTheStart, LeanActing, frozen
 from gim.ddpg_step import manual_ddpg_step, mlp_networks, soft_update, target_pairs
 from gim.morl.methods.base import Method, best_by_value, keeps_adapted
 from gim.morl.replay import VectorRewardReplayBuffer
-
-
-def tlo_key(q: np.ndarray, thresholds: list[float], order: list[int]) -> tuple[float, ...]:
-    """Sort key of a Q-vector under TLO: thresholded values in priority order, the last raw, then raw ties."""
-    q = np.asarray(q, dtype=np.float64)
-    head = tuple(float(min(q[i], thresholds[k])) for k, i in enumerate(order[:-1]))
-    return head + (float(q[order[-1]]),) + tuple(float(q[i]) for i in order)
-
-
-def tlo_better(qa: np.ndarray, qb: np.ndarray, thresholds: list[float], order: list[int]) -> int:
-    """+1 if ``qa`` is preferred to ``qb`` under TLO, -1 if ``qb`` is, 0 on a full tie."""
-    ka, kb = tlo_key(qa, thresholds, order), tlo_key(qb, thresholds, order)
-    return int(ka > kb) - int(ka < kb)
-
-
-def tlo_greedy(qs: list[np.ndarray], thresholds: list[float], order: list[int]) -> int:
-    """The TLO-best action (the first on a full tie)."""
-    best = 0
-    for a in range(1, len(qs)):
-        if tlo_better(qs[a], qs[best], thresholds, order) > 0:
-            best = a
-    return best
-
-
-def tlo_value_iteration(model, states, n_actions: int, thresholds, order, iterations: int = 400) -> dict:
-    """Tabular TLO Q-learning to convergence on a deterministic model (synchronous sweeps, gamma = 1)."""
-    n = len(order)
-    q = {(s, a): np.zeros(n) for s in states for a in range(n_actions)}
-    for _ in range(iterations):
-        new = {}
-        for (s, a), _v in q.items():
-            s2, r, term = model[(s, a)]
-            if term:
-                new[(s, a)] = r.copy()
-            else:
-                nxt = [q[(s2, b)] for b in range(n_actions)]
-                new[(s, a)] = r + nxt[tlo_greedy(nxt, thresholds, order)]
-        done = all(np.allclose(new[k], q[k]) for k in q)
-        q = new
-        if done:
-            break
-    return {s: tlo_greedy([q[(s, a)] for a in range(n_actions)], thresholds, order) for s in states}
 
 
 class VectorCritic(ContinuousCritic):
