@@ -1,7 +1,7 @@
 """N independent DDPG learners of one shape in one process: their parameters stacked, one batched product per
 layer (``baddbmm`` forward, ``bmm`` backward), one fused Adam call per network for all N.
 
-Each learner computes what :func:`gim.ddpg.manual_ddpg_step` computes for it alone (the same critic step, actor
+Each learner computes what :func:`gim.ddpg_step.manual_ddpg_step` computes for it alone (the same critic step, actor
 step and soft update, on its own batch), so each learner's parameters equal its lone run's within the rounding
 of a batched product against a plain one (``tests/test_speed.py``); the element-wise parts (ReLU and tanh
 backward, Adam, the soft update) are the same kernels on stacked tensors.  On one CPU thread it saves the
@@ -27,7 +27,7 @@ class Stack:
 
 
 def stack_layers(per_learner: list[list]) -> Stack:
-    """Stack the ``Linear`` layers of N networks of one shape (lists as :func:`gim.ddpg.mlp_networks` gives)."""
+    """Stack the ``Linear`` layers of N networks of one shape (lists as :func:`gim.ddpg_step.mlp_networks` gives)."""
     with th.no_grad():
         weights = [th.stack([ls[i].weight for ls in per_learner]).contiguous() for i in range(len(per_learner[0]))]
         biases = [th.stack([ls[i].bias for ls in per_learner]).unsqueeze(1).contiguous() for i in range(len(weights))]
@@ -129,9 +129,11 @@ class BatchedDDPG:
     def from_models(cls, models: list) -> BatchedDDPG:
         from gim.ddpg_step import mlp_networks
 
-        nets = [mlp_networks(m) for m in models]
+        nets = [mlp_networks(m, critics=("ContinuousCritic",)) for m in models]  # a scalar critic: DDPG's loss
         if any(n is None for n in nets):
-            raise ValueError("batched DDPG needs SB3's DDPG MLP policy (tanh actor, one ReLU Q network)")
+            raise ValueError("batched DDPG needs SB3's DDPG MLP policy (tanh actor, one scalar ReLU Q network)")
+        if any(m.actor.optimizer.state or m.critic.optimizer.state for m in models):
+            raise ValueError("batched DDPG starts its own Adam state: give it learners that have not updated yet")
         shapes = {tuple(tuple(lin.weight.shape) for net in n for lin in net) for n in nets}
         if len(shapes) != 1:
             raise ValueError(f"batched DDPG needs learners of one shape, got {len(shapes)} shapes")
@@ -142,6 +144,11 @@ class BatchedDDPG:
         groups = first.actor.optimizer.param_groups[0], first.critic.optimizer.param_groups[0]
         if any(g["weight_decay"] or g.get("amsgrad") for g in groups):
             raise ValueError("batched DDPG's Adam has no weight decay and no AMSGrad")
+        adam = ("lr", "betas", "eps")
+        for m in models[1:]:
+            mine = m.actor.optimizer.param_groups[0], m.critic.optimizer.param_groups[0]
+            if any(g[k] != h[k] for g, h in zip(groups, mine, strict=True) for k in adam):
+                raise ValueError("batched DDPG needs one Adam setting (lr, betas, eps) for all learners")
         return cls(nets, first.gamma, first.tau, *groups)
 
     def act(self, obs: th.Tensor) -> th.Tensor:

@@ -18,30 +18,28 @@ from typing import Any
 
 from omegaconf import MISSING, DictConfig, OmegaConf
 
-from gim.envs.schema import (  # noqa: F401  (the env's schema, part of this one)
-    ArenaConfig,
-    CameraBackend,
-    CameraConfig,
-    EnvConfig,
-    NonStationaryConfig,
-    ObsFormat,
-    RobotConfig,
-    ScenarioConfig,
-    SensorConfig,
-    SimConfig,
-)
 from gim.errors import UserError
 from gim.paths import config_dir
-from gim.schema import (  # noqa: F401  (PAPER_TEST_PREFERENCES: part of this module's interface)
+from gim.schema import (  # noqa: F401  (the schema's names, importable from here too)
     PAPER_TEST_PREFERENCES,
+    ArenaConfig,
     BudgetConfig,
+    CameraBackend,
+    CameraConfig,
     ComputeConfig,
+    EnvConfig,
     GimeSamplerConfig,
     LifelongConfig,
     MethodConfig,
+    NonStationaryConfig,
+    ObsFormat,
     ProtocolConfig,
     RandomSamplerConfig,
+    RobotConfig,
     SamplerConfig,
+    ScenarioConfig,
+    SensorConfig,
+    SimConfig,
     SkillsConfig,
     method_schemas,
 )

@@ -1,16 +1,12 @@
-"""A scenario of one's own, as ``docs/extending.md`` shows it: one class in any importable module.
-
-A scenario module imports from ``gim.envs`` only (the schema base and the Scenario class): the env ids are
-registered when ``gim.envs`` is first imported, which imports every registered scenario's module, so a
-module-level import of ``gim.config`` here would run while ``gim.config`` itself is still loading.
-"""
+"""A scenario of one's own, as ``docs/extending.md`` shows it: one class in any importable module (the env ids
+are registered when ``gim.envs`` is first imported, which imports every registered scenario's module)."""
 
 from dataclasses import dataclass
 
 import numpy as np
 
 from gim.envs.scenarios.base import Scenario, SceneObject, Zone, distance
-from gim.envs.schema import ScenarioConfig
+from gim.schema import ScenarioConfig
 
 
 class Beacon(Scenario):

@@ -6,7 +6,7 @@ The floors, lowest first:
 - the ground: pure metrics and statistics, the config schema of the learners and the phases, errors, paths, the
   run folders, the learner (``ddpg``, its batched
   form), checkpoints, MLflow tracking: modules that import only each other;
-- ``gim/envs`` (the simulation, the scenarios and their schema);
+- ``gim/envs`` (the simulation and the scenarios);
 - ``gim/config.py`` (the whole schema, composed from the envs' and the rest);
 - ``gim/skills`` (phase 1), then ``gim/morl`` (phase 2), then ``gim/evaluation`` (the report);
 - the drivers: the CLI, the benchmarks, ``gim reproduce``, the launcher, ``gim lifelong``.

@@ -97,3 +97,26 @@ def test_a_registry_entry_naming_a_missing_class_is_one_clear_error(tmp_path, mo
     monkeypatch.setenv("GIM_CONFIG_DIR", str(conf))
     with pytest.raises(UserError, match="scenario target 'no_such_module:Ghost' cannot be imported"):
         compose(["scenario=ghost"])
+
+
+def test_a_scenario_module_may_import_gim_config_whatever_is_imported_first(with_beacon):
+    """A scenario module of one's own that imports ``gim.config`` at its top: composing a config first (which
+    registers the env ids, importing every scenario module) and making the env first both work."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    module = with_beacon / "config_first_beacon.py"
+    module.write_text(
+        "from gim.config import ScenarioConfig, compose  # noqa: F401\nfrom beacon_scenario import Beacon\n"
+    )
+    conf = Path(os.environ["GIM_CONFIG_DIR"]) / "scenario" / "beacon.yaml"
+    conf.write_text(BEACON_YAML.replace("beacon_scenario:Beacon", "config_first_beacon:Beacon"))
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(with_beacon), str(Path(__file__).parent), *sys.path])}
+    for first in (
+        "from gim.config import compose; print(compose(['scenario=beacon']).scenario.bonus)",
+        "import gymnasium as gym, gim.envs; print(gym.make('gim/Beacon-v0').unwrapped.scenario.cfg.bonus)",
+    ):
+        out = subprocess.run([sys.executable, "-c", first], capture_output=True, text=True, env=env, timeout=120)
+        assert out.returncode == 0 and out.stdout.strip().splitlines()[-1] in ("3.0", "2.0"), out.stderr[-1500:]

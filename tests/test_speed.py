@@ -336,16 +336,21 @@ def test_the_skill_critics_written_out_step_gives_its_autograd_steps_parameters_
 
 
 def _learners(n: int, filled: bool = True):
-    from gim.bench import _filled, box_env
+    """Phase 2's atomic learner ([400, 300], fused Adam) on spaces only, seeds 0..n-1; filled: 200 random
+    transitions in each buffer, a fifth of them terminal (so the TD target's ``1 - done`` is exercised)."""
+    from gim.bench import box_env
     from gim.ddpg import PolicyDDPG
 
-    d = compose(["method=im_morl"]).method.ddpg  # phase 2's atomic learner: [400, 300], fused Adam
-    return [
-        _filled(make_ddpg(PolicyDDPG, box_env(), d, s), 200, seed=s)
-        if filled
-        else make_ddpg(PolicyDDPG, box_env(), d, s)
-        for s in range(n)
-    ]
+    d = compose(["method=im_morl"]).method.ddpg
+    models = [make_ddpg(PolicyDDPG, box_env(), d, s) for s in range(n)]
+    if filled:
+        for s, m in enumerate(models):
+            rng = np.random.default_rng(s)
+            for _ in range(200):
+                o, o2 = rng.random((1, 144), dtype=np.float32), rng.random((1, 144), dtype=np.float32)
+                done = np.array([rng.random() < 0.2])
+                m.replay_buffer.add(o, o2, rng.uniform(-1, 1, (1, 4)), np.array([rng.normal()]), done, [{}])
+    return models
 
 
 def _samples(models, step: int):
@@ -356,40 +361,70 @@ def _samples(models, step: int):
     return out
 
 
-def test_n_batched_learners_each_get_what_they_would_get_alone():
+def test_n_batched_learners_each_get_what_they_would_get_alone(monkeypatch):
     """Three learners updated as one (stacked parameters, batched products) against the same three updated one by
-    one with ``manual_ddpg_step`` on the same batches: the gradients within the products' rounding (1e-6
-    relative), the parameters after 20 steps within a tenth of one Adam step (lr 1e-3)."""
-    from gim.batched_ddpg import Batch, BatchedDDPG, backward, forward
-    from gim.ddpg_step import _backward, _forward, ddpg_critic_grad, manual_ddpg_step, mlp_networks
+    one with ``manual_ddpg_step`` on the same batches (terminal transitions among them): every gradient handed to
+    Adam (the critic's from the TD target, then the actor's through the updated critic) within the products'
+    rounding at the first step (1e-5 of the tensor's largest entry), within 1e-3 at the next two (Adam has
+    turned the rounding into parameter differences of about 1 % of a step by then), and after 20 steps the
+    parameters within a tenth of one Adam step (lr 1e-3)."""
+    import gim.batched_ddpg
+    import gim.ddpg_step
+    from gim.batched_ddpg import Batch, BatchedDDPG
+    from gim.ddpg_step import manual_ddpg_step, mlp_networks
 
     alone, together = _learners(3), _learners(3, filled=False)
     batched = BatchedDDPG.from_models(together)
-    first = _samples(alone, 0)
-    stacked = Batch.stack(first)
-    x = torch.cat([stacked.observations, stacked.actions], 2)
-    with torch.no_grad():
-        outs = forward(batched.critic, x)
-        grads, _ = backward(batched.critic, x, outs, (outs[-1] - stacked.rewards) * (2.0 / 64), weights=True)
-        for i, (m, s) in enumerate(zip(alone, first, strict=True)):
-            layers = mlp_networks(m)[2]
-            xi = torch.cat([s.observations, s.actions], 1)
-            o = _forward(layers, xi)
-            lone = dict((id(p), g) for p, g in _backward(layers, xi, o, ddpg_critic_grad(o[-1], s.rewards), True)[0])
-            for j, p in enumerate(p for lin in layers for p in (lin.weight, lin.bias)):
-                ref = lone[id(p)]
-                assert (grads[j][i].reshape(ref.shape) - ref).abs().max() <= 1e-6 * ref.abs().max()
+    lone_grads, batched_grads = [], []
+    adam, fused_step = gim.ddpg_step._adam, gim.batched_ddpg.FusedAdam.step
+    monkeypatch.setattr(
+        gim.ddpg_step, "_adam", lambda opt, g: (lone_grads.append(dict((id(p), x) for p, x in g)), adam(opt, g))
+    )
+    monkeypatch.setattr(
+        gim.batched_ddpg.FusedAdam, "step", lambda self, g: (batched_grads.append(list(g)), fused_step(self, g))
+    )
     for t in range(20):
         samples = _samples(alone, t)
+        lone_grads.clear()
+        batched_grads.clear()
         for m, s in zip(alone, samples, strict=True):
             manual_ddpg_step(m, mlp_networks(m), s)
         batched.step(Batch.stack(samples))
+        if t >= 3:
+            continue
+        for i, m in enumerate(alone):
+            nets = mlp_networks(m)
+            for k, layers in ((0, nets[2]), (1, nets[0])):  # the critic's step, then the actor's
+                lone = lone_grads[2 * i + k]
+                for j, p in enumerate(p for lin in layers for p in (lin.weight, lin.bias)):
+                    ref, got = lone[id(p)], batched_grads[k][j][i].reshape(lone[id(p)].shape)
+                    assert (got - ref).abs().max() <= (1e-5 if t == 0 else 1e-3) * ref.abs().max(), (t, i, k, j)
     batched.write_back(together)
     start = _learners(1, filled=False)[0].policy.state_dict()
     for a, b in zip(alone, together, strict=True):
         for (k, va), vb in zip(a.policy.state_dict().items(), b.policy.state_dict().values(), strict=True):
             assert (va - vb).abs().max() < 1e-4, k
     assert not torch.equal(together[0].policy.state_dict()["actor.mu.0.weight"], start["actor.mu.0.weight"])
+
+
+def test_batched_ddpg_refuses_what_it_does_not_compute():
+    """TLO's vector critic, learners with Adam state already, and different Adam settings are refused."""
+    from gim.batched_ddpg import BatchedDDPG
+    from gim.bench import box_env
+    from gim.ddpg_step import manual_ddpg_step, mlp_networks
+    from gim.morl.methods.tlo import TLODDPG
+
+    d = compose(["method=im_morl"]).method.ddpg
+    with pytest.raises(ValueError, match="one scalar ReLU Q network"):
+        BatchedDDPG.from_models([make_ddpg(TLODDPG, box_env(), d, 0, n_objectives=2)])
+    stepped = _learners(1)[0]
+    manual_ddpg_step(stepped, mlp_networks(stepped), _samples([stepped], 0)[0])
+    with pytest.raises(ValueError, match="have not updated yet"):
+        BatchedDDPG.from_models([stepped])
+    other = _learners(2, filled=False)
+    other[1].actor.optimizer.param_groups[0]["lr"] = 5e-4
+    with pytest.raises(ValueError, match="one Adam setting"):
+        BatchedDDPG.from_models(other)
 
 
 def test_a_batched_learner_does_not_see_the_others_batches():

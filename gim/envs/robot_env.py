@@ -21,9 +21,9 @@ from gim.envs.camera import Camera, CameraFrame
 from gim.envs.nonstationary import layout_after_moves, moves_before
 from gim.envs.robot import Robot
 from gim.envs.scenarios.base import Scenario, SceneObject
-from gim.envs.schema import EnvConfig, ScenarioConfig
 from gim.envs.sensors import N_SENSORS, ProximitySensors
 from gim.envs.sim import CLASS_RGBA, Box, Simulation
+from gim.schema import EnvConfig, ScenarioConfig
 
 LAYOUT_STREAM = 0x6C61796F  # separates the layout's random stream from others
 HIDDEN_Z = -10.0  # where absent objects wait, out of every ray's way

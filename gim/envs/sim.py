@@ -146,7 +146,8 @@ class Simulation:
     def cast_rays(self, origins: np.ndarray, ends: np.ndarray, mask: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Cast rays in one batch; return (hit fraction in [0, 1], hit class, hit body id)."""
         hits = self._ray_test(origins.tolist(), ends.tolist(), collisionFilterMask=mask)
-        pairs = np.array([(h[0], h[2]) for h in hits])  # float64: body ids are small integers, held exactly
+        # float64 (body ids are small integers, held exactly); (0, 2) for an empty batch
+        pairs = np.array([(h[0], h[2]) for h in hits], dtype=np.float64).reshape(-1, 2)
         uid = pairs[:, 0].astype(np.int64)
         frac = np.where(uid >= 0, pairs[:, 1], 1.0)
         # classes_of(uid) for ids >= -1 (all a ray returns), by one lookup

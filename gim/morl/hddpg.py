@@ -250,7 +250,7 @@ class SkillCriticHDDPG(HDDPG):
 
 
 def skill_critic_step(model, nets: tuple, d) -> None:
-    """:class:`SkillCriticHDDPG`'s gradient step written out without autograd, as :func:`gim.ddpg.manual_ddpg_step`
+    """:class:`SkillCriticHDDPG`'s gradient step written out without autograd, as :func:`gim.ddpg_step.manual_ddpg_step`
     is for DDPG: the critic's MSE on the chosen skill's output (gather's backward: the gradient scattered into
     zeros), then the actor's MSE towards the centre of the updated critic's best skill, the same products and
     element-wise operations as the autograd path, so the same numbers (``tests/test_speed.py``)."""

@@ -12,7 +12,7 @@ import numpy as np
 
 from gim.envs.robot import BODY_LENGTH
 from gim.envs.robot_env import RobotEnv
-from gim.envs.schema import EnvConfig
+from gim.schema import EnvConfig
 from gim.skills.rewards import TAU, Skill, SkillInput, skill_by_name
 
 ROBOT_RADIUS = 0.3  # m, the body's half diagonal

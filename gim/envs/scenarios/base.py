@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from gim.envs.schema import ScenarioConfig
+from gim.schema import ScenarioConfig
 
 if TYPE_CHECKING:
     from gim.envs.robot_env import RobotEnv

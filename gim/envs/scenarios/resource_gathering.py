@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from gim.envs.scenarios.base import Scenario, SceneObject, Zone, distance
-from gim.envs.schema import ScenarioConfig
+from gim.schema import ScenarioConfig
 
 if TYPE_CHECKING:
     from gim.envs.robot_env import RobotEnv
