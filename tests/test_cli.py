@@ -37,7 +37,7 @@ def test_bad_input_is_one_line_and_exit_code_2(monkeypatch, capsys, tmp_path, ov
 def test_envs_list_prints_every_id_with_its_spaces(monkeypatch, capsys):
     code, out, _ = run(monkeypatch, capsys, "envs", "list")
     assert code == 0
-    ids = ("gim/Arena-v0", "gim/SearchRescue-v0", "gim/TreasureSearch-v0", "gim/ResourceGathering-v0")
+    ids = ("gim-skills/Arena-v0", "gim/SearchRescue-v0", "gim/TreasureSearch-v0", "gim/ResourceGathering-v0")
     for env_id in ids:
         assert env_id in out
     assert "objectives: [victim, fire]" in out and "objectives: [time, treasure]" in out

@@ -41,8 +41,21 @@ def test_import_gim_envs_or_register_gives_the_ids_and_the_cli_stays_light():
 def test_every_env_has_reward_dim_and_mo_gymnasium_makes_it(env_id):
     env = mo_gym.make(env_id, disable_env_checker=True)
     u = env.unwrapped
-    assert u.reward_dim == u.reward_space.shape[0] == (0 if env_id == "gim/Arena-v0" else 2)
+    assert u.reward_dim == u.reward_space.shape[0] == (0 if env_id == "gim-skills/Arena-v0" else 2)
     env.close()
+
+
+def test_every_id_in_the_gim_namespace_is_multi_objective():
+    """Iterating over ``gim/*`` gives multi-objective envs only; the skill arena has a namespace of its own."""
+    import gymnasium as gym
+
+    ids = [i for i in gym.registry if i.startswith("gim/")]
+    assert {"gim/SearchRescue-v0", "gim/TreasureSearch-v0", "gim/ResourceGathering-v0"} <= set(ids)
+    for env_id in ids:
+        env = gym.make(env_id, disable_env_checker=True)
+        assert env.unwrapped.reward_dim >= 1, env_id
+        env.close()
+    assert "gim-skills/Arena-v0" in gym.registry
 
 
 def _episode(env, steps=None, seed=0):

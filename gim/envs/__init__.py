@@ -1,7 +1,7 @@
 """PyBullet robot envs: one env class composed with a scenario (the static arena and three multi-objective ones).
 
 Importing this package registers the Gymnasium id of every registered scenario
-(``gim/Arena-v0``, ``gim/SearchRescue-v0``, ``gim/TreasureSearch-v0``,
+(``gim-skills/Arena-v0``, ``gim/SearchRescue-v0``, ``gim/TreasureSearch-v0``,
 ``gim/ResourceGathering-v0``, and any of your own: ``gim.envs.scenarios.registry``).
 """
 

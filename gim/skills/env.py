@@ -1,4 +1,4 @@
-"""The skill-training env: the static arena (``gim/Arena-v0``) rewarded by one skill.
+"""The skill-training env: the static arena (``gim-skills/Arena-v0``) rewarded by one skill.
 
 Skills are trained only on their own reward in the static arena, never on a
 scenario's.  Bounce back and turn around episodes start facing an obstacle
@@ -73,7 +73,7 @@ def step_motion(before: tuple[float, float, float], after: tuple[float, float, f
 
 
 class SkillEnv(gym.Env):
-    """``gim/Arena-v0`` whose scalar reward is one skill's."""
+    """``gim-skills/Arena-v0`` whose scalar reward is one skill's."""
 
     metadata = {"render_modes": []}
 

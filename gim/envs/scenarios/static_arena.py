@@ -46,7 +46,7 @@ class StaticArena(Scenario):
     """
 
     name = "arena"
-    env_id = "gim/Arena-v0"
+    env_id = "gim-skills/Arena-v0"  # its own namespace: every gim/* id is multi-objective (reward_dim >= 1)
     label = "arena"
     compared = False
     order = -1
