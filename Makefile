@@ -12,7 +12,7 @@ TEST_WORKERS ?= 2   # pytest-xdist processes (one per core here); 0 runs the sui
 export OMP_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
-.PHONY: install test bench bench-gpu reproduce lint clean slurm
+.PHONY: install test bench bench-gpu reproduce lint clean slurm browser system
 
 install: $(VENV)/.installed
 
@@ -42,6 +42,15 @@ SLURM_PACKAGES := slurmctld slurmd slurm-client munge
 slurm:
 	command -v slurmctld >/dev/null || { DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends $(SLURM_PACKAGES) \
 	  || { apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends $(SLURM_PACKAGES); }; }
+
+# Debian's headless chromium and its driver (tests/test_browser.py loads the report in it); needs root
+BROWSER_PACKAGES := chromium chromium-driver
+browser:
+	command -v chromedriver >/dev/null || { DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends $(BROWSER_PACKAGES) \
+	  || { apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends $(BROWSER_PACKAGES); }; }
+
+# the system packages of the tests that skip without them (SLURM, a browser)
+system: slurm browser
 
 reproduce: install
 	$(BIN)/gim reproduce budget=$(BUDGET)

@@ -71,6 +71,11 @@ CASES = [
     ("no MLflow store", ["report", "--experiment", "nope"], "gim: error: no MLflow experiment 'nope': there is no"),
     ("clip of an unknown kind", ["envs", "show", "--video", "RUNS/clip.avi"], "gim: error: --video RUNS/clip.avi: a"),
     ("unwritable --video", ["envs", "show", "--video", "/proc/nope/c.mp4"], "gim: error: --video folder /proc/nope"),
+    (
+        "clip size off the grid",
+        ["envs", "show", "--video", "RUNS/c.gif", "--size", "250"],
+        "gim: error: --size must be a",
+    ),
     ("no run to show", ["morl", "show", "RUNS/morl/ts/stationary/ols/seed0"], "gim: error: no run folder at RUNS"),
     ("a run without policies", ["morl", "show", "REC/morl/ts/stationary/gim_morl/seed0"], "gim: error: REC/morl"),
     ("malformed preference", ["morl", "show", "REC", "preference=0.3,x"], "gim: error: malformed preference '0.3,x'"),

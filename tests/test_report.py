@@ -16,7 +16,14 @@ from conftest import GIM_CLI
 PREFS = PAPER_TEST_PREFERENCES  # synthetic records carry the paper's ten test preferences
 
 
-def _write_records(root, methods=("gim_morl", "im_morl"), seeds=range(6), base=None, curves=False):
+def _write_records(
+    root,
+    methods=("gim_morl", "im_morl"),
+    seeds=range(6),
+    base=None,
+    curves=False,
+    groups=("stationary", "nonstationary"),
+):
     """Synthetic records; ``base``: each method's level (default GIM-MORL 10, the rest 5); ``curves``: also the
     tables learning curves are drawn from (``cycles.csv``, ``episodes.csv``)."""
     rng = np.random.default_rng(0)
@@ -34,7 +41,7 @@ def _write_records(root, methods=("gim_morl", "im_morl"), seeds=range(6), base=N
                     for c in range(4)
                 ]
                 pd.DataFrame(rows).to_csv(d / "cycles.csv", index=False)
-    for group in ("stationary", "nonstationary"):
+    for group in groups:
         for scen in ("sar", "ts", "rg"):
             for m in methods:
                 for s in seeds:
@@ -126,6 +133,24 @@ def test_report_writes_both_files_with_every_figure_and_table(tmp_path):
         "untestable | attainable Holm p 0.312 >= 0.05 on " in md
     )
     assert "wrote" in out.stdout and "missing: OLS on SAR (stationary)" in out.stdout
+
+
+def test_a_group_without_runs_draws_nothing_and_the_figures_are_not_mostly_blank(tmp_path):
+    from PIL import Image
+
+    runs = tmp_path / "records"
+    _write_records(runs, groups=("stationary",))
+    out = _report(tmp_path, runs, "--compare", "im-morl")
+    assert out.returncode == 0, out.stderr
+    md = (tmp_path / "out" / "report.md").read_text()
+    figs = tmp_path / "out" / "figures"
+    assert "No runs in the non-stationary group: no figures." in md
+    assert not list(figs.glob("*_nonstationary.png")) and "nonstationary.png" not in md
+    for name in ("hv_stationary", "median_stationary"):
+        grey = np.asarray(Image.open(figs / f"{name}.png").convert("L"))
+        height, width = grey.shape
+        assert height < 1.5 * width, (name, grey.shape)  # no tall strip of white space below the plot
+        assert (grey < 245).mean() > 0.04, name  # drawn on, not mostly blank
 
 
 def test_report_on_an_empty_folder_is_one_line_exit_2(tmp_path):

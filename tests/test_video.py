@@ -68,6 +68,14 @@ def test_envs_show_gif_with_given_actions_ends_on_the_last_state(monkeypatch, ca
     assert iio.improps(video).shape == (4, *FRAME)
 
 
+def test_a_clip_takes_the_frame_size_asked_for(monkeypatch, capsys, tmp_path):
+    video = tmp_path / "ts.gif"
+    args = ["scenario=ts", "--video", str(video), "--steps", "4", "--every", "2", "--size", "320"]
+    code, _, err = run_cli(monkeypatch, capsys, "envs", "show", *args)
+    assert code == 0, err
+    assert frames_of(video).shape[1:3] == (320, 320)
+
+
 def test_morl_show_plays_the_member_serving_a_preference(monkeypatch, capsys, tmp_path, smoke):
     _, _, run = smoke
     video = tmp_path / "gim_morl.mp4"
@@ -76,6 +84,12 @@ def test_morl_show_plays_the_member_serving_a_preference(monkeypatch, capsys, tm
     assert code == 0, err
     # RFPB's choice for (0.33, 0.67): its own region [medium, medium] (every region holds a policy after testing)
     assert "served by member [medium, medium]" in out
+    # each decision's caption numbers the skill as the library does (`gim skills show`), the decision apart
+    from gim.morl.playback import decision_caption
+
+    assert decision_caption(3, SKILL_NAMES.index("move_backward"), "move_backward") == (
+        f"decision 3: skill {SKILL_NAMES.index('move_backward') + 1}, move backward"
+    )
     # the start of the second test block (6 training episodes, 1 per test block), on that episode's layout
     episode, moves = map(int, re.search(r"protocol episode (\d+) \(layout after (\d+) moves\)", out).groups())
     rows = pd.read_csv(run / "episodes.csv")

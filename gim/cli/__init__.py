@@ -28,6 +28,7 @@ app.add_typer(lifelong_app, name="lifelong")
 Overrides = Annotated[list[str] | None, typer.Argument(help="Hydra overrides, key=value")]
 Every = Annotated[int, typer.Option("--every", help="a clip frame every N control steps")]
 Fps = Annotated[float, typer.Option("--fps", help="frames per second of the clip")]
+Size = Annotated[int, typer.Option("--size", help="the clip's frame side in pixels (a multiple of 16)")]
 Multirun = Annotated[bool, typer.Option("-m", "--multirun", help="sweep with Hydra multirun")]
 
 

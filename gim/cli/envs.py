@@ -7,7 +7,7 @@ from typing import Annotated
 
 import typer
 
-from gim.cli import Every, Fps, Overrides, envs_app
+from gim.cli import Every, Fps, Overrides, Size, envs_app
 from gim.errors import UserError
 
 
@@ -43,6 +43,7 @@ def envs_show(
     steps: Annotated[int | None, typer.Option("--steps", help="end the clip after N steps")] = None,
     every: Every = 2,
     fps: Fps = 10.0,
+    size: Size = 240,
 ) -> None:
     """Write a top-down picture of a layout and the camera frame; print the sensors.
 
@@ -57,10 +58,11 @@ def envs_show(
 
     cfg = compose(overrides)
     if video is not None:
-        from gim.envs.video import check_every, check_video_path
+        from gim.envs.video import check_every, check_size, check_video_path
 
         check_video_path(video)
         check_every(every)
+        inches = check_size(size)
         if steps is not None and steps < 1:
             raise UserError(f"--steps must be at least 1 (got {steps})")
         if fps <= 0:
@@ -77,7 +79,7 @@ def envs_show(
             act, rows = episode_actions(actions, env.action_space.shape, int(cfg.seed))
             limit = min([n for n in (steps, rows) if n is not None], default=None)
             caption = "random actions" if actions is None else f"actions: {actions}"
-            _envs_clip(env, cfg, video, act, limit, every, fps, caption)
+            _envs_clip(env, cfg, video, act, limit, every, fps, caption, inches)
         env.reset(seed=int(cfg.seed))
         if out is not None:
             out.mkdir(parents=True, exist_ok=True)
@@ -98,11 +100,15 @@ def envs_show(
         env.close()
 
 
-def _envs_clip(env, cfg, video: Path, act, steps: int | None, every: int, fps: float, caption: str) -> None:
+def _envs_clip(
+    env, cfg, video: Path, act, steps: int | None, every: int, fps: float, caption: str, inches: float
+) -> None:
     """One episode of ``gim envs show --video`` (reset seed: the layout seed)."""
     from gim.envs.video import ClipRecorder, describe, record_episode, write_clip
 
-    clip = ClipRecorder(env, every, title=f"{env.scenario.label or env.scenario.name} layout_seed={int(cfg.seed)}")
+    clip = ClipRecorder(
+        env, every, title=f"{env.scenario.label or env.scenario.name} layout_seed={int(cfg.seed)}", inches=inches
+    )
     clip.caption = caption
     frames = record_episode(clip, clip, act, max_steps=steps, seed=int(cfg.seed))
     write_clip(frames, video, fps)

@@ -7,7 +7,7 @@ from typing import Annotated
 
 import typer
 
-from gim.cli import Every, Fps, Multirun, Overrides, morl_app
+from gim.cli import Every, Fps, Multirun, Overrides, Size, morl_app
 from gim.errors import UserError
 
 
@@ -50,6 +50,7 @@ def morl_show(
     video: Annotated[Path | None, typer.Option("--video", help="FILE.mp4 or FILE.gif")] = None,
     every: Every = 2,
     fps: Fps = 10.0,
+    size: Size = 240,
 ) -> None:
     """One test episode of the coverage-set member that serves a preference (chosen by the method's own test
     rule), from the start of that preference's test block (its layout and start pose; a preference outside the
@@ -69,17 +70,19 @@ def morl_show(
             )
         given[key] = value
     weights = parse_weights(given.pop("preference")) if "preference" in given else None
+    inches = None
     if video is not None:
-        from gim.envs.video import check_every, check_video_path
+        from gim.envs.video import check_every, check_size, check_video_path
 
         check_video_path(video)
         check_every(every)
+        inches = check_size(size)
         if fps <= 0:
             raise UserError(f"--fps must be positive (got {fps:g})")
     run = load_run(run_dir, **given)
     first = np.asarray(run.test_preferences[0], dtype=np.float64)
     preference = check_preference(first if weights is None else weights, first.size, str(run.cfg.scenario.name))
-    shown = show_run(run, preference, video, every, fps)
+    shown = show_run(run, preference, video, every, fps, inches=inches)
     from gim.envs.video import named_return
 
     ret = ", ".join(f"{k} {v:+.2f}" for k, v in named_return(shown.vector_return, shown.objectives))

@@ -7,7 +7,7 @@ from typing import Annotated
 
 import typer
 
-from gim.cli import Every, Fps, Multirun, Overrides, skills_app
+from gim.cli import Every, Fps, Multirun, Overrides, Size, skills_app
 from gim.errors import UserError
 
 
@@ -71,6 +71,7 @@ def skills_show(
     steps: Annotated[int, typer.Option("--steps", help="control steps per skill clip")] = 40,
     every: Every = 2,
     fps: Fps = 10.0,
+    size: Size = 240,
 ) -> None:
     """Print a skill library's manifest; with overrides, check it fits the env they describe.
 
@@ -80,7 +81,7 @@ def skills_show(
     from gim.skills.library import SkillLibrary
 
     if video is not None:
-        from gim.envs.video import check_every
+        from gim.envs.video import check_every, check_size
         from gim.runs import check_writable
 
         if fmt not in ("mp4", "gif"):
@@ -88,6 +89,7 @@ def skills_show(
         if steps < 1:
             raise UserError(f"--steps must be at least 1 (got {steps})")
         check_every(every)
+        inches = check_size(size)
         check_writable(video, "--video")
     lib = SkillLibrary.load(path)
     if overrides or video is not None:
@@ -114,5 +116,5 @@ def skills_show(
     if video is not None:
         from gim.skills.clips import skill_clips
 
-        for name, (file, clip) in skill_clips(lib, cfg, video, fmt, steps, every, fps).items():
+        for name, (file, clip) in skill_clips(lib, cfg, video, fmt, steps, every, fps, inches).items():
             typer.echo(f"wrote {file}: {name}, {clip}")

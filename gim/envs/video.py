@@ -47,6 +47,14 @@ def check_video_path(path: str | Path, what: str = "--video") -> Path:
     return path
 
 
+def check_size(size: int, what: str = "--size") -> float:
+    """A clip's frame side in pixels (a multiple of 16, ffmpeg's macro block, from 160 to 1024) as the inches a
+    :class:`ClipRecorder` draws at ``FRAME_DPI``; UserError otherwise."""
+    if not (160 <= size <= 1024 and size % 16 == 0):
+        raise UserError(f"{what} must be a multiple of 16 from 160 to 1024 pixels (got {size})")
+    return size / FRAME_DPI
+
+
 def check_every(every: int, what: str = "--every") -> int:
     if int(every) < 1:
         raise UserError(f"{what} must be at least 1 (got {every})")

@@ -48,10 +48,18 @@ def skill_boxplots(skills: pd.DataFrame, column: str, title: str) -> bytes:
     return _png(fig)
 
 
+COLOURS = ("#4c72b0", "#dd8452", "#55a868", "#c44e52", "#8172b3", "#937860", "#da8bc3", "#8c8c8c", "#ccb974")
+
+
+def group_scenarios(df: pd.DataFrame, group: str) -> list[str]:
+    """The report's scenarios that have runs in ``group`` (a figure draws only these)."""
+    return [s for s in report_scenarios(df) if not df[(df.scenario == s) & (df.group == group)].empty]
+
+
 def median_reward_figure(df: pd.DataFrame, group: str, methods: list[str], prefs: list, labels: dict) -> bytes:
     plt = _plt()
 
-    scens = report_scenarios(df)
+    scens = group_scenarios(df, group)
     fig, axes = plt.subplots(len(scens), 1, figsize=(9, 3.2 * len(scens)), squeeze=False)
     for ax, scen in zip(axes[:, 0], scens, strict=True):
         for k, m in enumerate(methods):
@@ -60,7 +68,8 @@ def median_reward_figure(df: pd.DataFrame, group: str, methods: list[str], prefs
                 continue
             med = np.array(part.medians.tolist())
             x = np.arange(med.shape[1]) + (k - (len(methods) - 1) / 2) * 0.18
-            ax.errorbar(x, med.mean(axis=0), yerr=med.std(axis=0), fmt="o", capsize=3, label=labels[m])
+            colour = COLOURS[k % len(COLOURS)]
+            ax.errorbar(x, med.mean(axis=0), yerr=med.std(axis=0), fmt="o", capsize=3, color=colour, label=labels[m])
         ax.set_xticks(np.arange(len(prefs)), [f"P{i + 1}" for i in range(len(prefs))])
         ax.set_title(f"{scenario_label(scen)} ({group}): mean median reward per preference, std bars")
         if ax.get_legend_handles_labels()[0]:
@@ -69,20 +78,30 @@ def median_reward_figure(df: pd.DataFrame, group: str, methods: list[str], prefs
 
 
 def hypervolume_figure(df: pd.DataFrame, group: str, methods: list[str], labels: dict) -> bytes:
+    """One box per method and scenario, coloured by method, named in the legend (a method without runs in a
+    scenario leaves its place empty)."""
     plt = _plt()
 
-    scens = report_scenarios(df)
+    scens = group_scenarios(df, group)
     fig, ax = plt.subplots(figsize=(9, 4))
     width = 0.8 / len(methods)
     for k, m in enumerate(methods):
+        colour = COLOURS[k % len(COLOURS)]
         data = [df[(df.method == m) & (df.scenario == s) & (df.group == group)].hv.dropna().values for s in scens]
         pos = np.arange(len(scens)) + (k - (len(methods) - 1) / 2) * width
-        ax.boxplot([d if len(d) else [np.nan] for d in data], positions=pos, widths=width * 0.9)
-        for p in pos:
-            ax.annotate(labels[m], (p, 1.02), rotation=90, fontsize=6, ha="center", annotation_clip=False)
+        drawn = [(p, d) for p, d in zip(pos, data, strict=True) if len(d)]
+        if drawn:
+            bp = ax.boxplot(
+                [d for _, d in drawn], positions=[p for p, _ in drawn], widths=width * 0.9, patch_artist=True
+            )
+            for b in bp["boxes"]:
+                b.set_facecolor(colour)
+        ax.plot([], [], color=colour, lw=8, label=labels[m])
     ax.set_xticks(np.arange(len(scens)), [scenario_label(s) for s in scens])
+    ax.set_xlim(-0.5, len(scens) - 0.5)
     ax.set_ylabel("normalised hypervolume")
     ax.set_title(f"Normalised hypervolume ({group})")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     return _png(fig)
 
 

@@ -207,14 +207,21 @@ def phase2_section(records, df, shown, references, want, runs, figs, missing) ->
 
 
 def group_figures(records, df, group: str, shown: list[str], floors: list[str], figs: dict) -> list[str]:
-    """One group's median-reward and hypervolume figures, and its training curves when there are any."""
+    """One group's median-reward and hypervolume figures, and its training curves when there are any; a group
+    without runs draws nothing and says so in one line."""
+    heading = [f"### {GROUP_LABEL[group].capitalize()} scenarios", ""]
+    drawn = figures.group_scenarios(df, group)
+    if not drawn:
+        return [*heading, f"No runs in the {GROUP_LABEL[group]} group: no figures.", ""]
+    absent = [scenario_label(s) for s in report_scenarios(df) if s not in drawn]
+    if absent:
+        heading += [f"No runs on {', '.join(absent)} in this group: not drawn.", ""]
     prefs = records.morl[0]["test_preferences"]
     plotted = [*shown, *[f for f in floors if f not in shown]]
     figs[f"median_{group}"] = figures.median_reward_figure(df, group, plotted, prefs, LABEL)
     figs[f"hv_{group}"] = figures.hypervolume_figure(df, group, plotted, LABEL)
     md = [
-        f"### {GROUP_LABEL[group].capitalize()} scenarios",
-        "",
+        *heading,
         f"![median reward](figures/median_{group}.png)",
         "",
         f"![hypervolume](figures/hv_{group}.png)",

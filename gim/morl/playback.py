@@ -43,6 +43,12 @@ class FinishedRun:
         return [list(map(float, p)) for p in self.cfg.protocol.test_preferences]
 
 
+def decision_caption(decision: int, index: int, name: str) -> str:
+    """A clip's caption for GIM-MORL's ``decision``-th choice: the skill numbered as the library (and ``gim skills
+    show``) numbers it, from 1, and named (``decision 3: skill 2, move backward``)."""
+    return f"decision {decision}: skill {index + 1}, {name.replace('_', ' ')}"
+
+
 def load_run(folder: str | Path, **overrides: str) -> FinishedRun:
     """Read a finished run folder (UserError, one line, for a missing or incomplete one); ``overrides`` replace
     top-level keys of its config (``skills``, ``runs_dir``: a library that has moved)."""
@@ -197,7 +203,7 @@ def show_run(
         title = (
             f"{label(cfg.method.name)} on {env.scenario.label or env.scenario.name} "
             f"{group_name(bool(cfg.stationary))}, "
-            f"seed {int(cfg.seed)}\nP=({w})  member {member['name']}"
+            f"seed {int(cfg.seed)}\nP=({w})  member {member['name']}{cls.member_legend}"
         )
         clip = ClipRecorder(recorder, every, title=title, inches=inches or FRAME_INCHES, dpi=dpi or FRAME_DPI)
         if library is not None:
@@ -216,9 +222,10 @@ def show_run(
         def caption(action):
             if library is None:
                 return None
-            name = library.names[top.line[decode_skill(np.asarray(action).reshape(-1)[0], len(top.line))]]
+            index = top.line[decode_skill(np.asarray(action).reshape(-1)[0], len(top.line))]
+            name = library.names[index]
             chosen.append(name)
-            return f"skill {len(chosen)}: {name.replace('_', ' ')}"
+            return decision_caption(len(chosen), index, name)
 
         episode = recorder.episode
         frames = record_episode(top, clip, act, caption=caption)

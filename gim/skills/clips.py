@@ -18,10 +18,17 @@ CLIP_STREAM = 0x636C6970  # the clips' reset seeds, apart from training's
 
 
 def skill_clips(
-    library, cfg: DictConfig, folder: Path, fmt: str = "mp4", steps: int = 40, every: int = 2, fps: float = 10
+    library,
+    cfg: DictConfig,
+    folder: Path,
+    fmt: str = "mp4",
+    steps: int = 40,
+    every: int = 2,
+    fps: float = 10,
+    inches: float | None = None,
 ) -> dict[str, tuple[Path, str]]:
     """Write ``folder/<skill>.<fmt>`` for every skill; returns ``{skill: (file, description)}``."""
-    from gim.envs.video import ClipRecorder, describe, record_episode, write_clip
+    from gim.envs.video import FRAME_INCHES, ClipRecorder, describe, record_episode, write_clip
     from gim.skills.env import SkillEnv
 
     folder = Path(folder)
@@ -31,7 +38,8 @@ def skill_clips(
     for j, name in enumerate(library.names):
         env = SkillEnv(name, env_cfg)
         try:
-            clip = ClipRecorder(env, every, robot=env.arena, title=f"skill {j + 1}: {name.replace('_', ' ')}")
+            title = f"skill {j + 1}: {name.replace('_', ' ')}"
+            clip = ClipRecorder(env, every, robot=env.arena, title=title, inches=inches or FRAME_INCHES)
             success = library.manifest.get("metrics", {}).get("success", {}).get(name)
             trained = f" (success in training {success:.2f})" if success is not None else ""
             clip.caption = name.replace("_", " ") + trained

@@ -120,6 +120,8 @@ class Method(ABC):
     name: str = ""
     uses_skills: bool = False
     learns: bool = True
+    #: what a coverage-set member's name means, said beside it in a clip's title (e.g. RFPB's region)
+    member_legend: str = ""
 
     def __init__(self, cfg: DictConfig, env: gym.Env, seed: int, library: SkillLibrary | None = None) -> None:
         self.cfg = cfg

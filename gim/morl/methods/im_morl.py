@@ -42,6 +42,8 @@ TRAIN, TEST = 1, 2
 class IMMORL(Method):
     """Explorer + RFPB + SB3 DDPG over the four wheel controls."""
 
+    member_legend = " (RFPB region)"
+
     name = "im_morl"
 
     def __init__(self, cfg, env, seed, library=None) -> None:
