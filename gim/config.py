@@ -10,7 +10,6 @@ the problem and the valid choices (:class:`gim.errors.UserError`).
 from __future__ import annotations
 
 import difflib
-import re
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -107,56 +106,58 @@ def _known_keys(cfg: Any, prefix: str = "") -> list[str]:
 
 
 def _explain(exc: Exception, overrides: list[str]) -> str:
-    """One line for a Hydra/OmegaConf composition error."""
-    parts, e = [], exc
-    while e is not None:
-        parts.append(str(e))
+    """One line for a Hydra/OmegaConf composition error, from the exceptions' own fields (the chain of causes):
+    a missing group option, an override that does not parse, an unknown key, a value of the wrong type."""
+    from hydra.errors import MissingConfigException, OverrideParseException
+    from omegaconf.errors import ConfigAttributeError, ConfigKeyError, GrammarParseError, ValidationError
+    from omegaconf.nodes import BooleanNode, EnumNode, FloatNode, IntegerNode, StringNode
+
+    chain, e = [], exc
+    while e is not None and len(chain) < 20:
+        chain.append(e)
         e = e.__cause__ or e.__context__
-    msg = "\n".join(parts)
-    m = re.search(r"Could not find '([\w/]+)/([^']*)'", msg)
-    if m:
-        group, value = m.group(1), m.group(2)
-        opts = _group_options(group)
-        return f"unknown {group} '{value}'; valid choices: {', '.join(opts)}"
-    m = re.search(r"Could not override '([^']+)'", msg) or re.search(r"Key '([^']+)' is not in struct", msg)
-    if m:
-        key = m.group(1)
-        known = _known_keys(OmegaConf.structured(GimConfig)) + ["scenario", "sampler", "method"]
-        for schema in scenario_schemas().values():
-            known += _known_keys(OmegaConf.structured(schema), "scenario.")
-        for schema in (GimeSamplerConfig, RandomSamplerConfig):
-            known += _known_keys(OmegaConf.structured(schema), "sampler.")
-        for schema in method_schemas().values():
-            known += _known_keys(OmegaConf.structured(schema), "method.")
-        known = sorted(set(known))
-        if key in known:
-            group = key.split(".")[0]
-            return f"config key '{key}' does not exist for the chosen {group}"
-        close = difflib.get_close_matches(key, known, n=3)
-        hint = (
-            f"did you mean {', '.join(repr(c) for c in close)}?"
-            if close
-            else ("top-level keys: " + ", ".join(sorted(k for k in known if "." not in k)))
-        )
-        return f"unknown config key '{key}'; {hint}"
-    m = re.search(r"Value '([^']*)' (?:of type '\w+' )?could not be converted to (\w+)", msg) or (
-        re.search(r"Value '([^$'][^']*)' is not a valid (\w+)", msg)
-    )
-    if m is None:
-        m = re.search(r"Invalid value '([^']*)', expected one of \[([^\]]*)\]", msg)
-        if m:
-            key = re.search(r"full_key: ([\w.]+)", msg)
-            where = key.group(1) if key else "a key"
-            return f"bad value '{m.group(1)}' for {where}; valid choices: {m.group(2)}"
-    if m:
-        key = re.search(r"full_key: ([\w.]+)", msg)
-        where = key.group(1) if key else "a key"
-        return f"bad value '{m.group(1)}' for {where}: expected {m.group(2).lower()}"
-    if "Error parsing override" in msg or "mismatched input" in msg or "no viable alternative" in msg:
-        bad = next((o for o in overrides if "=" not in o), overrides[-1] if overrides else "")
-        return f"malformed override '{bad}'; write overrides as key=value (e.g. seed=3)"
-    first = msg.strip().splitlines()[0] if msg.strip() else type(exc).__name__
+    kinds = {IntegerNode: "integer", FloatNode: "float", BooleanNode: "bool", StringNode: "string"}
+    for e in chain:
+        if isinstance(e, MissingConfigException) and "/" in str(e.missing_cfg_file or ""):
+            group, value = str(e.missing_cfg_file).rsplit("/", 1)
+            return f"unknown {group} '{value}'; valid choices: {', '.join(_group_options(group))}"
+        if isinstance(e, (OverrideParseException, GrammarParseError)):
+            bad = next((o for o in overrides if "=" not in o), overrides[-1] if overrides else "")
+            return f"malformed override '{bad}'; write overrides as key=value (e.g. seed=3)"
+        if isinstance(e, (ConfigAttributeError, ConfigKeyError)) and e.full_key:
+            return _unknown_key(str(e.full_key))
+        if isinstance(e, ValidationError) and e.full_key:
+            node = e.child_node
+            if isinstance(node, EnumNode):
+                choices = ", ".join(m.name for m in node.enum_type)
+                return f"bad value '{e.value}' for {e.full_key}; valid choices: {choices}"
+            if type(node) in kinds and not str(e.value).startswith("$"):
+                return f"bad value '{e.value}' for {e.full_key}: expected {kinds[type(node)]}"
+    msg = str(exc).strip()
+    first = msg.splitlines()[0] if msg else type(exc).__name__
     return f"bad config: {first}"
+
+
+def _unknown_key(key: str) -> str:
+    """One line for an override of a key no schema has: the group's own, or the nearest known keys."""
+    known = _known_keys(OmegaConf.structured(GimConfig)) + ["scenario", "sampler", "method"]
+    for schema in scenario_schemas().values():
+        known += _known_keys(OmegaConf.structured(schema), "scenario.")
+    for schema in (GimeSamplerConfig, RandomSamplerConfig):
+        known += _known_keys(OmegaConf.structured(schema), "sampler.")
+    for schema in method_schemas().values():
+        known += _known_keys(OmegaConf.structured(schema), "method.")
+    known = sorted(set(known))
+    if key in known:
+        group = key.split(".")[0]
+        return f"config key '{key}' does not exist for the chosen {group}"
+    close = difflib.get_close_matches(key, known, n=3)
+    hint = (
+        f"did you mean {', '.join(repr(c) for c in close)}?"
+        if close
+        else ("top-level keys: " + ", ".join(sorted(k for k in known if "." not in k)))
+    )
+    return f"unknown config key '{key}'; {hint}"
 
 
 def compose(overrides: list[str] | None = None, config_name: str = "config") -> DictConfig:

@@ -102,7 +102,6 @@ def lifelong_run(cfg: DictConfig, overrides: list[str] = (), progress: bool = Tr
     from gim.envs.scenarios import scenario_class, scenarios
     from gim.morl.drift import DriftMonitor
     from gim.runs import check_same_config, check_writable, config_hash
-    from gim.skills.rewards import SKILL_NAMES
     from gim.skills.trainer import SkillTrainer
 
     lc = cfg.lifelong
@@ -140,14 +139,7 @@ def lifelong_run(cfg: DictConfig, overrides: list[str] = (), progress: bool = Tr
             appeared = episode
             for w in worlds:
                 w.scenario.shown = True
-        skill = trainer.sampler.choose()
-        trainer.practise(cycle, skill)
-        success = trainer.evaluate(cycle)
-        info = trainer.sampler.update(skill, success)
-        names = [f"success/{k}" for k in SKILL_NAMES]
-        trainer.rows.append(
-            {"cycle": cycle, "skill": skill, **info, **dict(zip(names, map(float, success), strict=True))}
-        )
+        trainer.cycle(cycle)
         for feats in seen:
             for a in monitor.observe_observations(feats, episode):
                 if alarm is None:  # the first alarm starts phase 2, whenever it comes

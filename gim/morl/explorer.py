@@ -49,6 +49,14 @@ class PreferenceExplorer(GimeSampler):
         self.latest[arm] = self.normalise(float(np.mean(scalarised_returns)))
         return self.update(arm, self.latest)
 
+    def forget(self, arms: list[int]) -> None:
+        """Start ``arms`` afresh (the drift method's alarm over their region): Q-values at their initial value,
+        no prediction error, no visit, no latest return."""
+        self.q[:, arms] = self.p.q_init
+        self.last_error[arms] = np.nan
+        self.visits[arms] = 0
+        self.latest[arms] = np.nan
+
     def state_dict(self) -> dict:
         return {
             **super().state_dict(),

@@ -167,6 +167,19 @@ class SkillTrainer:
             ratios[j] = wins / n
         return ratios
 
+    def cycle(self, cycle: int) -> tuple[int, np.ndarray, dict]:
+        """One learning cycle: the sampler chooses a skill, it is practised, every skill is evaluated, the
+        sampler learns from the success; the cycle's row (kept in ``rows``) is returned with the skill and the
+        success ratios."""
+        skill = self.sampler.choose()
+        self.practise(cycle, skill)
+        success = self.evaluate(cycle)
+        info = self.sampler.update(skill, success)
+        row = {"cycle": cycle, "skill": skill, **info}
+        row.update({f"success/{n}": float(s) for n, s in zip(SKILL_NAMES, success, strict=True)})
+        self.rows.append(row)
+        return skill, success, row
+
     def run(self, progress: bool = True) -> dict:
         """All remaining cycles, then the library; returns the run's summary metrics."""
         import mlflow
@@ -191,13 +204,7 @@ class SkillTrainer:
                 file=sys.stderr,
             ) as bar:
                 for cycle in range(self.next_cycle, cycles):
-                    skill = self.sampler.choose()
-                    self.practise(cycle, skill)
-                    success = self.evaluate(cycle)
-                    info = self.sampler.update(skill, success)
-                    row = {"cycle": cycle, "skill": skill, **info}
-                    row.update({f"success/{n}": float(s) for n, s in zip(SKILL_NAMES, success, strict=True)})
-                    self.rows.append(row)
+                    skill, success, row = self.cycle(cycle)
                     mlflow.log_metrics({k: float(v) for k, v in row.items() if k != "cycle"}, step=cycle)
                     self._checkpoint(cycle, skill)
                     bar.set_postfix_str(f"{SKILL_NAMES[skill]} mean success {success.mean():.2f}")

@@ -117,12 +117,7 @@ class DriftAwareGIMMORL(GIMMORL):
                 if name not in self.pre_drift_beta and np.isfinite(self.current.beta):
                     self.pre_drift_beta[name] = self.current.beta
                 self.current.returns = list(post_alarm)[-self.window :]
-            arms = [i for i, p in enumerate(self.explorer.preferences) if self.store.region_of(p) == g]
-            ex = self.explorer
-            ex.q[:, arms] = ex.p.q_init
-            ex.last_error[arms] = np.nan
-            ex.visits[arms] = 0
-            ex.latest[arms] = np.nan
+            self.explorer.forget([i for i, p in enumerate(self.explorer.preferences) if self.store.region_of(p) == g])
         self.events.append({"event": "alarm", **alarm.as_dict()})
 
     def _switch(self, preference: np.ndarray, seed: int) -> None:
