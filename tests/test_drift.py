@@ -200,3 +200,26 @@ def test_after_an_alarm_the_block_just_played_keeps_its_post_alarm_returns_and_w
     m.train_block(1, 1)  # the switch: the outgoing policy (post-alarm returns) against the emptied stored one
     assert m.store.policies[g] is outgoing  # the block's learning is kept, not lost to a tie at -inf
     m.close()
+
+
+def test_the_page_hinkley_level_kept_beside_it_is_rivers_own_running_mean():
+    """``StreamLevel`` reads ADWIN's public ``estimation``; for Page-Hinkley it keeps a ``river.stats.Mean``
+    beside the detector, started afresh where the detector starts afresh: equal to river's private running
+    mean at every step of a stream with two drops (so across its resets)."""
+    from river import drift
+
+    from gim.morl.drift import StreamLevel
+
+    rng = np.random.default_rng(0)
+    stream = np.concatenate([rng.normal(0.8, 0.05, 80), rng.normal(0.2, 0.05, 80), rng.normal(0.6, 0.05, 80)])
+    level = StreamLevel(drift.PageHinkley(min_instances=10, delta=0.005, threshold=3.0, mode="down"))
+    detections = 0
+    for x in stream:
+        level.update(float(x))
+        detections += level.detector.drift_detected
+        assert level.get() == level.detector._x_mean.get()
+    assert detections >= 1
+    adwin = StreamLevel(drift.ADWIN())
+    for x in stream[:50]:
+        adwin.update(float(x))
+    assert adwin.get() == adwin.detector.estimation

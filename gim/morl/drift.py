@@ -61,13 +61,31 @@ def make_detector(cfg: Any, mode: str = "both"):
     raise ValueError(f"unknown drift detector '{kind}'")
 
 
-def _level(detector) -> float:
-    """The detector's current estimate of its stream's mean (ADWIN: its window's mean; PH: the running mean)."""
-    for attr in ("estimation", "_x_mean"):
-        v = getattr(detector, attr, None)
-        if v is not None:
-            return float(getattr(v, "get", lambda v=v: v)())
-    return float("nan")
+class StreamLevel:
+    """The level of a detector's stream, through river's public API: ADWIN's ``estimation`` (its window's
+    mean); for Page-Hinkley, which keeps its running mean private, the same ``river.stats.Mean`` kept beside
+    it, started afresh where Page-Hinkley starts afresh (the update after a detection)."""
+
+    def __init__(self, detector) -> None:
+        from river import stats
+
+        self.detector = detector
+        self.mean = None if hasattr(detector, "estimation") else stats.Mean()
+
+    def get(self) -> float:
+        if self.mean is None:
+            return float(self.detector.estimation)
+        return float(self.mean.get())
+
+    def update(self, x: float) -> None:
+        """Feed ``x`` to the detector (and to the mean beside it)."""
+        if self.mean is not None:
+            if self.detector.drift_detected:
+                from river import stats
+
+                self.mean = stats.Mean()
+            self.mean.update(x)
+        self.detector.update(x)
 
 
 @dataclass
@@ -137,7 +155,7 @@ class DriftMonitor:
         self.cfg = cfg
         self.regions = tuple(regions)
         self.streams = str(getattr(cfg.streams, "value", cfg.streams))
-        self.detectors: dict[str, Any] = {}
+        self.detectors: dict[str, StreamLevel] = {}  # per stream: its detector and its level
         self.alarms: list[Alarm] = []
         self.lo, self.hi = np.inf, -np.inf  # the running range of the returns
 
@@ -153,14 +171,14 @@ class DriftMonitor:
     def _feed(self, stream: str, value: float, episode: int, regions: tuple[str, ...], drops_only: bool):
         if not self.enabled or not np.isfinite(value):
             return None
-        det = self.detectors.get(stream)
-        if det is None:
-            det = self.detectors[stream] = make_detector(self.cfg, "down" if drops_only else "both")
-        before = _level(det)
-        det.update(float(value))
-        if not det.drift_detected:
+        level = self.detectors.get(stream)
+        if level is None:
+            level = self.detectors[stream] = StreamLevel(make_detector(self.cfg, "down" if drops_only else "both"))
+        before = level.get()
+        level.update(float(value))
+        if not level.detector.drift_detected:
             return None
-        after = _level(det)
+        after = level.get()
         if drops_only and detector_kind(self.cfg) == "adwin" and not (after < before):
             return None  # ADWIN is two-sided: a rise of the returns is learning
         alarm = Alarm(int(episode), stream, after, before, regions)
