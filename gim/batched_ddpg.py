@@ -146,8 +146,8 @@ class BatchedDDPG:
             raise ValueError("batched DDPG's Adam has no weight decay and no AMSGrad")
         adam = ("lr", "betas", "eps")
         for m in models[1:]:
-            mine = m.actor.optimizer.param_groups[0], m.critic.optimizer.param_groups[0]
-            if any(g[k] != h[k] for g, h in zip(groups, mine, strict=True) for k in adam):
+            theirs = m.actor.optimizer.param_groups[0], m.critic.optimizer.param_groups[0]
+            if any(g[k] != h[k] for g, h in zip(groups, theirs, strict=True) for k in adam):
                 raise ValueError("batched DDPG needs one Adam setting (lr, betas, eps) for all learners")
         return cls(nets, first.gamma, first.tau, *groups)
 

@@ -37,7 +37,7 @@ class ActsFromTheStart:
         return super()._sample_action(0, action_noise, n_envs)
 
 
-class frozen:
+class no_grad_for:
     """Inside, ``params`` take no gradients (the critic's weights in the actor's backward pass)."""
 
     def __init__(self, params) -> None:
@@ -126,7 +126,7 @@ class LeanUpdate:
             self.critic.optimizer.step()
             # the actor's loss needs the critic's gradient with respect to the action only: its weights' gradients
             # would be thrown away by the next critic step's zero_grad(), so they are not computed
-            with frozen(critic_params):
+            with no_grad_for(critic_params):
                 actor_loss = -self.critic.q1_forward(d.observations, self.actor(d.observations)).mean()
                 self.actor.optimizer.zero_grad()
                 actor_loss.backward()

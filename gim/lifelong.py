@@ -104,14 +104,15 @@ def lifelong_run(cfg: DictConfig, overrides: list[str] = (), progress: bool = Tr
     from gim.runs import check_same_config, check_writable, config_hash
     from gim.skills.trainer import SkillTrainer
 
-    lc = cfg.lifelong
+    life = cfg.lifelong
     if not scenario_class(cfg.scenario.name).compared:
         raise UserError(f"gim lifelong run needs a scenario with objects (scenario={'|'.join(scenarios())})")
-    if int(lc.appear_episode) < 0 or int(lc.max_episodes) <= int(lc.appear_episode):
+    if int(life.appear_episode) < 0 or int(life.max_episodes) <= int(life.appear_episode):
         raise UserError(
-            f"lifelong.max_episodes ({lc.max_episodes}) must exceed lifelong.appear_episode ({lc.appear_episode}) >= 0"
+            f"lifelong.max_episodes ({life.max_episodes}) must exceed "
+            f"lifelong.appear_episode ({life.appear_episode}) >= 0"
         )
-    if getattr(lc.drift.detector, "value", lc.drift.detector) == "none":
+    if getattr(life.drift.detector, "value", life.drift.detector) == "none":
         raise UserError("lifelong.drift.detector=none would never start phase 2; use adwin or page_hinkley")
     check_writable(cfg.runs_dir)
     out = run_dir_for(cfg)
@@ -125,17 +126,17 @@ def lifelong_run(cfg: DictConfig, overrides: list[str] = (), progress: bool = Tr
     seen: list[dict] = []
     trainer = SkillTrainer(skills_cfg, world=living_world(cfg, seen))
     worlds = [e.arena for e in [*trainer.envs, trainer.eval_env]]
-    monitor = DriftMonitor(lc.drift, ("all",))
+    monitor = DriftMonitor(life.drift, ("all",))
     appeared, alarm, episode, cycle = None, None, 0, 0
     bar = tqdm(
-        total=int(lc.max_episodes),
+        total=int(life.max_episodes),
         desc=f"lifelong-{cfg.scenario.name}-seed{cfg.seed}",
         unit="episode",
         disable=not progress,
         file=sys.stderr,
     )
-    while alarm is None and episode < int(lc.max_episodes):
-        if appeared is None and episode >= int(lc.appear_episode):
+    while alarm is None and episode < int(life.max_episodes):
+        if appeared is None and episode >= int(life.appear_episode):
             appeared = episode
             for w in worlds:
                 w.scenario.shown = True
@@ -171,11 +172,11 @@ def lifelong_run(cfg: DictConfig, overrides: list[str] = (), progress: bool = Tr
         from gim.config import compose
         from gim.morl.protocol import run_protocol
 
-        mine = ("method=", "skills=", "runs_dir=", "stationary=")
+        own_keys = ("method=", "skills=", "runs_dir=", "stationary=")
         p2 = compose(
             [
-                *[o for o in overrides if not o.startswith(mine)],
-                f"method={lc.method}",
+                *[o for o in overrides if not o.startswith(own_keys)],
+                f"method={life.method}",
                 f"skills={library}",
                 f"runs_dir={out / 'phase2'}",
                 "stationary=true",

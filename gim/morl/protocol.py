@@ -150,8 +150,8 @@ def _run_protocol(cfg: DictConfig, validated, progress: bool) -> dict:
                     for old in ckpt.glob("method.b*"):
                         if old.name != method_dir:
                             shutil.rmtree(old)
-                    what = f"median {np.median(scal):.2f}" if scal else "no training (floor)"
-                    bar.set_postfix_str(f"{phase} w1={pref[0]:.2f} {what}")
+                    progress = f"median {np.median(scal):.2f}" if scal else "no training (floor)"
+                    bar.set_postfix_str(f"{phase} w1={pref[0]:.2f} {progress}")
                     bar.update(1)
             summary = _finish(cfg, out, rows, method, prefs, run.info.run_id)
             mlflow.log_metrics(

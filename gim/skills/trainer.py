@@ -78,9 +78,9 @@ class SkillTrainer:
             make_ddpg(SkillDDPG, env, d, stream_seed(self.seed, k, 11), self.device, bool(cfg.compute.lean_update))
             for k, env in enumerate(self.envs)
         ]
-        sp = OmegaConf.to_container(cfg.sampler)
-        name = sp.pop("name")
-        self.sampler = make_sampler(name, len(SKILLS), stream_seed(self.seed, 12), **sp)
+        sampler_params = OmegaConf.to_container(cfg.sampler)
+        name = sampler_params.pop("name")
+        self.sampler = make_sampler(name, len(SKILLS), stream_seed(self.seed, 12), **sampler_params)
         self.rows: list[dict] = []
         self.files: dict[int, str] = {}
         self.mlflow_run_id: str | None = None

@@ -16,6 +16,10 @@ from omegaconf import DictConfig
 from gim.runs import stream_seed
 from gim.skills.library import SkillLibrary
 
+#: the random stream ids of a method's training blocks and test blocks (``stream_seed(seed, id, block, ...)``),
+#: the same for every method, so that each meets the same draws block by block
+TRAIN_STREAM, TEST_STREAM = 1, 2
+
 EPISODE_STREAM = 0x65706973  # separates the protocol episodes' reset seeds from other streams
 
 

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 from scipy.optimize import linprog
 
-from gim.morl.methods.base import Method, best_by_value, keeps_adapted
+from gim.morl.methods.base import TEST_STREAM, TRAIN_STREAM, Method, best_by_value, keeps_adapted
 
 TOL = 1e-9
 
@@ -74,7 +74,7 @@ def max_possible_improvement(w: np.ndarray, S: list[np.ndarray], searched: list[
 
 
 class CornerSearch:
-    """OLS's outer loop, one solved weight at a time (what :func:`optimistic_linear_support` runs to the end).
+    """OLS's outer loop, one solved weight at a time (kind :func:`optimistic_linear_support` runs to the end).
 
     ``next_weight()`` pops the corner weight of largest maximum possible
     improvement (the simplex's ends first; None once none can improve by more
@@ -200,20 +200,20 @@ class OLS(Method):
         w = self.search.next_weight()
         if w is not None:  # the corner search
             closest = min(self.members, key=lambda m: np.abs(np.asarray(m["weight"]) - w).sum(), default=None)
-            start, what, i = (closest["payload"] if closest else None), "corner", -1
+            start, kind, i = (closest["payload"] if closest else None), "corner", -1
         else:  # converged: retrain a member at its own weight (OLS with reuse)
             i = self.reuses % len(self.members)
             self.reuses += 1
             w = np.asarray(self.members[i]["weight"], dtype=np.float64)
-            start, what = self.members[i]["payload"], "reuse"
-        self.agent.start(w, start, (self.seed, 1, block))
+            start, kind = self.members[i]["payload"], "reuse"
+        self.agent.start(w, start, (self.seed, TRAIN_STREAM, block))
         records, v = self.agent.learn_and_estimate(int(episodes), self.eval_episodes)
-        if what == "corner":
+        if kind == "corner":
             joined = self.search.add(w, v, self.agent.params())
         else:
             self.search.replace(i, v, self.agent.params())
             joined = True
-        self.log.append({"block": block, "kind": what, "w1": float(w[0]), "value": v.tolist(), "kept": joined})
+        self.log.append({"block": block, "kind": kind, "w1": float(w[0]), "value": v.tolist(), "kept": joined})
         return w, records
 
     def best_member(self, preference: np.ndarray) -> dict[str, Any]:
@@ -225,7 +225,7 @@ class OLS(Method):
         reach the member's estimate (:func:`gim.morl.methods.base.keeps_adapted`)."""
         w = np.asarray(preference, dtype=np.float64)
         m = self.best_member(w)
-        self.agent.start(w, m["payload"], (self.seed, 2, block))
+        self.agent.start(w, m["payload"], (self.seed, TEST_STREAM, block))
         if not bool(self.cfg.protocol.test_learning):
             return self.agent.evaluate(int(episodes), bookkeeping=False)
         records = self.agent.learn(int(episodes))

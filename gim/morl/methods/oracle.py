@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from gim.errors import UserError
-from gim.morl.methods.base import Floor, play
+from gim.morl.methods.base import TEST_STREAM, Floor, play
 from gim.runs import stream_seed
 
 CELL = 0.05  # m, the planning grid
@@ -281,5 +281,5 @@ class Oracle(Floor):
             g = self.goal(env, plan, w)
             return STAND_STILL if g is None else plan.act(*g)
 
-        play(self.recorder, act, [stream_seed(self.seed, 2, block, e) for e in range(episodes)])
+        play(self.recorder, act, [stream_seed(self.seed, TEST_STREAM, block, e) for e in range(episodes)])
         return self.recorder.pop()

@@ -28,9 +28,9 @@ from stable_baselines3.common.torch_layers import create_mlp
 from stable_baselines3.td3.policies import TD3Policy
 from torch import nn
 
-from gim.ddpg import ActsFromTheStart, LeanActing, frozen
+from gim.ddpg import ActsFromTheStart, LeanActing, no_grad_for
 from gim.ddpg_step import manual_ddpg_step, mlp_networks, soft_update, target_pairs
-from gim.morl.methods.base import Method, best_by_value, keeps_adapted
+from gim.morl.methods.base import TEST_STREAM, TRAIN_STREAM, Method, best_by_value, keeps_adapted
 from gim.morl.replay import VectorRewardReplayBuffer
 
 
@@ -114,7 +114,7 @@ class TLODDPG(ActsFromTheStart, LeanActing, DDPG):
             self.critic.optimizer.zero_grad()
             critic_loss.backward()
             self.critic.optimizer.step()
-            with frozen(critic_params):
+            with no_grad_for(critic_params):
                 q = th.cat(self.critic(d.observations, self.actor(d.observations)), dim=1)
                 objective = th.clamp(q[:, self.primary], max=self.threshold) + self.c * q[:, secondary].sum(dim=1)
                 actor_loss = -objective.mean()
@@ -181,7 +181,7 @@ class TLO(Method):
         k = block % len(self.thresholds)
         prev = self.members.get(k)
         self.agent.model.threshold = self.thresholds[k]
-        self.agent.start(self._primary_weight(), prev["params"] if prev else None, (self.seed, 1, block))
+        self.agent.start(self._primary_weight(), prev["params"] if prev else None, (self.seed, TRAIN_STREAM, block))
         records, v = self.agent.learn_and_estimate(int(episodes), int(self.cfg.protocol.eval_episodes))
         self.members[k] = {"value": v.tolist(), "params": self.agent.params()}
         return self._primary_weight(), records
@@ -194,7 +194,7 @@ class TLO(Method):
         w = np.asarray(preference, dtype=np.float64)
         k, m = best_by_value(self.members.items(), w, lambda kv: kv[1]["value"])
         self.agent.model.threshold = self.thresholds[k]
-        self.agent.start(w, m["params"], (self.seed, 2, block))
+        self.agent.start(w, m["params"], (self.seed, TEST_STREAM, block))
         if not bool(self.cfg.protocol.test_learning):
             return self.agent.evaluate(int(episodes), bookkeeping=False)
         records = self.agent.learn(int(episodes))
