@@ -189,6 +189,28 @@ class Floor(Method):
     def coverage_set(self) -> list[dict[str, Any]]:
         return []
 
+    def random_block(self, top: gym.Env, draw: Callable[[np.random.Generator], Any], block: int, episodes: int):
+        """A floor's test block: the world rebuilt, every action ``draw(rng)`` from the block's own stream,
+        through ``top`` (the recorder, or a skill execution over it), on the block's episode seeds."""
+        rng = np.random.default_rng(stream_seed(self.seed, TEST_STREAM, block))
+        self.recorder.unwrapped.rebuild()
+        self.recorder.pop()
+        play(top, lambda obs: draw(rng), [stream_seed(self.seed, TEST_STREAM, block, e) for e in range(episodes)])
+        return self.recorder.pop()
+
+
+def serve_and_adapt(agent, preference, params, value, block_seed: tuple, episodes: int, learning: bool):
+    """OLS's and TLO's test block for the member they serve (``params``, its estimate ``value``): the agent
+    starts from the member; without test learning it plays deterministically; with it, it learns online and the
+    block's mean vector return is given back when the adapted policy keeps (:func:`keeps_adapted`).  Returns
+    the records and that mean (None when the member stays as it was)."""
+    agent.start(preference, params, block_seed)
+    if not learning:
+        return agent.evaluate(int(episodes), bookkeeping=False), None
+    records = agent.learn(int(episodes))
+    returns = [r.vector_return for r in records]
+    return records, (np.mean(returns, axis=0) if keeps_adapted(preference, returns, value) else None)
+
 
 def best_by_value(members, preference, value: Callable[[Any], Any] = lambda m: m["value"]):
     """``argmax_m w . V(m)`` (the first on a tie; None for no members): how OLS and TLO serve a preference."""

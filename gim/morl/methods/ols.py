@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 from scipy.optimize import linprog
 
-from gim.morl.methods.base import TEST_STREAM, TRAIN_STREAM, Method, best_by_value, keeps_adapted
+from gim.morl.methods.base import TEST_STREAM, TRAIN_STREAM, Method, best_by_value, serve_and_adapt
 
 TOL = 1e-9
 
@@ -225,16 +225,16 @@ class OLS(Method):
         reach the member's estimate (:func:`gim.morl.methods.base.keeps_adapted`)."""
         w = np.asarray(preference, dtype=np.float64)
         m = self.best_member(w)
-        self.agent.start(w, m["payload"], (self.seed, TEST_STREAM, block))
-        if not bool(self.cfg.protocol.test_learning):
-            return self.agent.evaluate(int(episodes), bookkeeping=False)
-        records = self.agent.learn(int(episodes))
-        returns = [r.vector_return for r in records]
-        kept = keeps_adapted(w, returns, m["value"])
-        if kept:
+        learning = bool(self.cfg.protocol.test_learning)
+        records, kept = serve_and_adapt(
+            self.agent, w, m["payload"], m["value"], (self.seed, TEST_STREAM, block), episodes, learning
+        )
+        if not learning:
+            return records
+        if kept is not None:
             i = next(j for j, x in enumerate(self.members) if x is m)
-            self.search.replace(i, np.mean(returns, axis=0), self.agent.params())
-        self.log.append({"block": block, "kind": "test", "w1": float(w[0]), "kept": kept})
+            self.search.replace(i, kept, self.agent.params())
+        self.log.append({"block": block, "kind": "test", "w1": float(w[0]), "kept": kept is not None})
         return records
 
     def save(self, folder: Path) -> None:

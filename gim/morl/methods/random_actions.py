@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gim.morl.methods.base import TEST_STREAM, Floor, play
-from gim.runs import stream_seed
+from gim.morl.methods.base import Floor
 
 
 class RandomActions(Floor):
@@ -14,10 +13,7 @@ class RandomActions(Floor):
     name = "random_actions"
 
     def test_block(self, preference, episodes, block):
-        rng = np.random.default_rng(stream_seed(self.seed, TEST_STREAM, block))
         shape = self.recorder.action_space.shape
-        self.recorder.unwrapped.rebuild()
-        self.recorder.pop()
-        seeds = [stream_seed(self.seed, TEST_STREAM, block, e) for e in range(episodes)]
-        play(self.recorder, lambda obs: rng.uniform(-1.0, 1.0, shape).astype(np.float32), seeds)
-        return self.recorder.pop()
+        return self.random_block(
+            self.recorder, lambda rng: rng.uniform(-1.0, 1.0, shape).astype(np.float32), block, episodes
+        )

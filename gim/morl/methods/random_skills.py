@@ -5,8 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from gim.morl.hddpg import SkillExecution
-from gim.morl.methods.base import TEST_STREAM, Floor, play
-from gim.runs import stream_seed
+from gim.morl.methods.base import Floor
 
 
 class RandomSkills(Floor):
@@ -26,13 +25,5 @@ class RandomSkills(Floor):
         self.env = SkillExecution(self.recorder, library, np.full(n, 1.0 / n), int(cfg.method.skill_steps), 0.99, line)
 
     def test_block(self, preference, episodes, block):
-        rng = np.random.default_rng(stream_seed(self.seed, TEST_STREAM, block))
-        self.recorder.unwrapped.rebuild()
         self.env.preference = np.asarray(preference, dtype=np.float64)
-        self.recorder.pop()
-        play(
-            self.env,
-            lambda obs: rng.uniform(-1, 1, 1),
-            [stream_seed(self.seed, TEST_STREAM, block, e) for e in range(episodes)],
-        )
-        return self.recorder.pop()
+        return self.random_block(self.env, lambda rng: rng.uniform(-1, 1, 1), block, episodes)

@@ -30,7 +30,7 @@ from torch import nn
 
 from gim.ddpg import ActsFromTheStart, LeanActing, no_grad_for
 from gim.ddpg_step import manual_ddpg_step, mlp_networks, soft_update, target_pairs
-from gim.morl.methods.base import TEST_STREAM, TRAIN_STREAM, Method, best_by_value, keeps_adapted
+from gim.morl.methods.base import TEST_STREAM, TRAIN_STREAM, Method, best_by_value, serve_and_adapt
 from gim.morl.replay import VectorRewardReplayBuffer
 
 
@@ -194,13 +194,12 @@ class TLO(Method):
         w = np.asarray(preference, dtype=np.float64)
         k, m = best_by_value(self.members.items(), w, lambda kv: kv[1]["value"])
         self.agent.model.threshold = self.thresholds[k]
-        self.agent.start(w, m["params"], (self.seed, TEST_STREAM, block))
-        if not bool(self.cfg.protocol.test_learning):
-            return self.agent.evaluate(int(episodes), bookkeeping=False)
-        records = self.agent.learn(int(episodes))
-        returns = [r.vector_return for r in records]
-        if keeps_adapted(w, returns, m["value"]):
-            self.members[k] = {"value": np.mean(returns, axis=0).tolist(), "params": self.agent.params()}
+        learning = bool(self.cfg.protocol.test_learning)
+        records, kept = serve_and_adapt(
+            self.agent, w, m["params"], m["value"], (self.seed, TEST_STREAM, block), episodes, learning
+        )
+        if kept is not None:
+            self.members[k] = {"value": kept.tolist(), "params": self.agent.params()}
         return records
 
     def save(self, folder: Path) -> None:
