@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 from stable_baselines3.common.buffers import ReplayBuffer
 
-_ARRAYS = ("observations", "next_observations", "actions", "rewards", "dones", "timeouts", "vector_rewards")
+from gim.checkpoint import load_replay, save_replay
 
 
 class VectorRewardReplayBuffer(ReplayBuffer):
@@ -42,17 +42,12 @@ class VectorRewardReplayBuffer(ReplayBuffer):
         vec = self.to_torch(self.vector_rewards[batch_inds, 0, :])
         return data._replace(rewards=vec)
 
-    # -- checkpoints without pickle ---------------------------------------
+    # -- checkpoints without pickle: the one buffer format (gim.checkpoint) -------
     def save_arrays(self, path: Path) -> None:
-        arrays = {k: getattr(self, k)[: self.size()] for k in _ARRAYS}  # size() is buffer_size once full
-        np.savez(path, pos=self.pos, full=self.full, **arrays)
+        save_replay(self, path)
 
     def load_arrays(self, path: Path) -> None:
-        with np.load(path, allow_pickle=False) as z:
-            for k in _ARRAYS:
-                a = z[k]
-                getattr(self, k)[: len(a)] = a
-            self.pos, self.full = int(z["pos"]), bool(z["full"])
+        load_replay(self, path)
 
 
 class RelabellingReplayBuffer(VectorRewardReplayBuffer):
