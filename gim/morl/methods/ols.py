@@ -74,7 +74,7 @@ def max_possible_improvement(w: np.ndarray, S: list[np.ndarray], searched: list[
 
 
 class CornerSearch:
-    """OLS's outer loop, one solved weight at a time (kind :func:`optimistic_linear_support` runs to the end).
+    """OLS's outer loop, one solved weight at a time (what :func:`optimistic_linear_support` runs to the end).
 
     ``next_weight()`` pops the corner weight of largest maximum possible
     improvement (the simplex's ends first; None once none can improve by more
