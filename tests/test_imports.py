@@ -18,6 +18,8 @@ to the envs' ids and is not counted as a dependency of the floors that import ``
 import ast
 from pathlib import Path
 
+import pytest
+
 import gim
 
 ROOT = Path(gim.__file__).parent
@@ -111,17 +113,9 @@ def test_the_check_sees_an_upward_import_and_a_cycle(tmp_path):
     try:
         edges = import_edges()
         assert ("gim.envs.sim", "gim.evaluation.report") in edges
-        try:
+        with pytest.raises(AssertionError, match="gim.envs.sim -> gim.evaluation.report"):
             test_no_module_imports_a_floor_above_its_own()
-        except AssertionError as exc:
-            assert "gim.envs.sim -> gim.evaluation.report" in str(exc)
-        else:
-            raise AssertionError("the upward import was not seen")
-        try:
+        with pytest.raises(AssertionError, match="import cycle: envs -> evaluation -> envs"):
             test_the_units_import_graph_has_no_cycle()
-        except AssertionError as exc:
-            assert "import cycle: envs -> evaluation -> envs" in str(exc)
-        else:
-            raise AssertionError("the cycle was not seen")
     finally:
         ROOT = saved
