@@ -178,3 +178,18 @@ def test_ctrl_c_in_a_sweep_stops_it_at_the_interrupted_job(tmp_path):
     for seed in (1, 2):
         assert not (tmp_path / "morl" / "ts" / "stationary" / "im_morl" / f"seed{seed}").exists()
     assert not (state.parent.parent / "summary.json").exists()
+
+
+def test_a_bullet_client_stopped_inside_its_constructor_is_deleted_without_an_error():
+    """A signal can stop ``BulletClient.__init__`` before ``pybullet.connect`` returns; the half-made client's
+    ``__del__`` then ran at exit and printed "AttributeError: module 'pybullet' has no attribute '_client'" after
+    the run's own interruption line (the SIGTERM test saw it once in CI)."""
+    from pybullet_utils.bullet_client import BulletClient as Upstream
+
+    from gim.envs.sim import BulletClient
+
+    half = BulletClient.__new__(BulletClient)  # what __init__ leaves when stopped before the connection
+    half.__del__()  # nothing to disconnect, no error
+    assert half._client == -1
+    with pytest.raises(AttributeError, match="_client"):
+        Upstream.__new__(Upstream).__del__()

@@ -39,7 +39,15 @@ def _quiet_stdout():
 
 with _quiet_stdout():
     import pybullet
-    from pybullet_utils.bullet_client import BulletClient
+    from pybullet_utils.bullet_client import BulletClient as _BulletClient
+
+
+class BulletClient(_BulletClient):
+    """pybullet_utils' client, safe to delete half-made: a signal that stops its constructor before the
+    connection leaves no ``_client``, and its ``__del__`` would then print an AttributeError at exit, after the
+    run's own last line.  No client (-1) is the default until the connection is made."""
+
+    _client = -1
 
 # Collision groups (bit masks).  A body collides with another when
 # (groupA & maskB) and (groupB & maskA); a ray hits a body when
