@@ -12,7 +12,7 @@ TEST_WORKERS ?= 2   # pytest-xdist processes (one per core here); 0 runs the sui
 export OMP_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
-.PHONY: install test bench bench-gpu reproduce lint clean slurm browser system
+.PHONY: install test test-peers bench bench-gpu reproduce lint clean slurm browser system
 
 install: $(VENV)/.installed
 
@@ -23,8 +23,18 @@ $(VENV)/.installed: pyproject.toml
 	$(BIN)/python -m pip install -q -e ".[test]"
 	touch $@
 
+# worksteal: an idle worker takes queued tests from a busy one, so the long tests do not finish on one worker alone
 test: install
-	$(BIN)/python -m pytest -n $(TEST_WORKERS)
+	$(BIN)/python -m pytest -n $(TEST_WORKERS) $(if $(filter 0,$(TEST_WORKERS)),,--dist worksteal)
+
+# the optional extra (MORL-Baselines: CAPQL and its evaluation functions) in a virtual environment of its own
+# (it pulls wandb and cvxpy and pins an older pillow), and the tests that use it
+PEERS_VENV ?= .venv-peers
+test-peers:
+	test -x $(PEERS_VENV)/bin/python || $(PYTHON) -m venv $(PEERS_VENV)
+	$(PEERS_VENV)/bin/python -c "import torch" 2>/dev/null || $(PEERS_VENV)/bin/python -m pip install -q "$(TORCH_SPEC)"
+	$(PEERS_VENV)/bin/python -m pip install -q -e ".[test,peers]"
+	$(PEERS_VENV)/bin/python -m pytest -n $(TEST_WORKERS) tests/test_capql.py tests/test_coverage_set.py tests/test_fair_comparison.py
 
 bench: install
 	$(BIN)/gim bench

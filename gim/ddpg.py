@@ -332,9 +332,9 @@ def prepare_replay(model, relabel: bool, learning_starts: int) -> None:
         model.replay_buffer.reset()
 
 
-def _optimiser(d, device: str) -> dict:
+def _optimiser(ddpg, device: str) -> dict:
     """Adam's keyword arguments: fused (one kernel per step, CPU and CUDA) unless ``fused_adam`` is off."""
-    return {"optimizer_kwargs": {"fused": True}} if bool(getattr(d, "fused_adam", False)) else {}
+    return {"optimizer_kwargs": {"fused": True}} if bool(getattr(ddpg, "fused_adam", False)) else {}
 
 
 def deterministic_actor(model):
@@ -357,16 +357,16 @@ def quiet_logger():
     return Logger(folder=None, output_formats=[])
 
 
-def make_ddpg(cls, env, d, seed: int, device: str = "cpu", lean: bool = True, **extra):
+def make_ddpg(cls, env, ddpg, seed: int, device: str = "cpu", lean: bool = True, **extra):
     """``cls("MlpPolicy", env, ...)`` with the config's hyper-parameters and Ornstein-Uhlenbeck noise."""
     from stable_baselines3.common.noise import OrnsteinUhlenbeckActionNoise
 
     n_act = env.action_space.shape[0]
     noise = OrnsteinUhlenbeckActionNoise(
         mean=np.zeros(n_act),
-        sigma=float(d.ou_sigma) * np.ones(n_act),
-        theta=float(d.ou_theta),
-        dt=float(d.ou_dt),
+        sigma=float(ddpg.ou_sigma) * np.ones(n_act),
+        theta=float(ddpg.ou_theta),
+        dt=float(ddpg.ou_dt),
     )
     policy = "MlpPolicy"
     if lean:  # SB3's classes with the lean vector env and the mode-free policy (compute.lean_update)
@@ -376,16 +376,16 @@ def make_ddpg(cls, env, d, seed: int, device: str = "cpu", lean: bool = True, **
     model = cls(
         policy,
         env,
-        learning_rate=float(d.learning_rate),
-        buffer_size=int(d.buffer_size),
-        learning_starts=int(d.learning_starts),
-        batch_size=int(d.batch_size),
-        tau=float(d.tau),
-        gamma=float(d.gamma),
-        train_freq=int(d.train_freq),
-        gradient_steps=int(d.gradient_steps),
+        learning_rate=float(ddpg.learning_rate),
+        buffer_size=int(ddpg.buffer_size),
+        learning_starts=int(ddpg.learning_starts),
+        batch_size=int(ddpg.batch_size),
+        tau=float(ddpg.tau),
+        gamma=float(ddpg.gamma),
+        train_freq=int(ddpg.train_freq),
+        gradient_steps=int(ddpg.gradient_steps),
         action_noise=noise,
-        policy_kwargs={"net_arch": list(d.net_arch), **extra.pop("policy_kwargs", {}), **_optimiser(d, device)},
+        policy_kwargs={"net_arch": list(ddpg.net_arch), **extra.pop("policy_kwargs", {}), **_optimiser(ddpg, device)},
         seed=seed,
         device=device,
         **extra,

@@ -134,9 +134,7 @@ def run_sweep(
 
     @hydra.main(config_path=str(config_dir()), config_name="config", version_base="1.3")
     def _job(cfg: DictConfig) -> Any:
-        from gim.ddpg import configure_torch
-
-        configure_torch(cfg.compute)
+        # the task sets its worker's torch threads and resolves its device itself (run_protocol, SkillTrainer)
         OmegaConf.resolve(cfg)  # as compose() does: interpolations such as ${budget.*} become values
         return task(cfg)
 

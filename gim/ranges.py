@@ -86,6 +86,12 @@ RANGES: dict[str, str] = {
     **{f"skill_learning.ddpg.{k}": v for k, v in _DDPG.items()},
     **{f"method.explorer.{k}": v for k, v in _COMPETENCE.items()},
     **{f"sampler.{k}": v for k, v in _COMPETENCE.items()},
+    # CAPQL (the reference method): its own keys beside the DDPG ones
+    **{f"method.{k}": v for k, v in _DDPG.items() if k not in ("train_freq", "gradient_steps", "ou_dt")},
+    "method.alpha": "non_negative",
+    "method.gradient_updates": "count1",
+    "method.num_q_nets": "count1",
+    "method.weight_angle_deg": "angle",
     "method.c": "non_negative",
     "method.epsilon": "non_negative",
     "method.kappa": "non_negative",

@@ -79,8 +79,10 @@ def skills_job(cfg: DictConfig) -> dict:
 
 
 def swept_methods(extensions: bool = False) -> tuple[str, ...]:
-    """The methods ``gim reproduce`` runs: the paper's and the floors, and the project's extensions when asked."""
-    return tuple(m for m in methods() if registry()[m].role != "extension" or extensions)
+    """The methods ``gim reproduce`` runs: the paper's, the floors and the ceiling, and the project's extensions
+    when asked; never a reference method (CAPQL: the optional extra, run with ``gim morl run method=capql``)."""
+    roles = {"paper", "floor", "ceiling", *(["extension"] if extensions else [])}
+    return tuple(m for m in methods() if registry()[m].role in roles)
 
 
 def morl_job(cfg: DictConfig) -> dict:

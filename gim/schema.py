@@ -1,10 +1,7 @@
 """The structured config schema (dataclasses): the env's and the scenarios' (what ``gim.envs`` needs), the
-learners', phase 1's and phase 2's.  :mod:`gim.config` puts them in Hydra's ConfigStore under the root
-:class:`gim.config.GimConfig` and composes them.  The ground floor: it imports nothing of the project, so an
-env, a scenario module of one's own and the config can all import it.
-
-Every choice DESIGN.md fixes is a field here with DESIGN.md's default; the YAML under ``conf/`` selects groups
-and may override values.
+learners', phase 1's and phase 2's; :mod:`gim.config` stores them under :class:`gim.config.GimConfig` and
+composes them.  The ground floor: it imports nothing of the project.  Every choice DESIGN.md fixes is a field
+here with DESIGN.md's default; the YAML under ``conf/`` selects groups and may override values.
 """
 
 from __future__ import annotations
@@ -227,6 +224,7 @@ class MethodRole(str, Enum):
     floor = "floor"  # learns nothing: what a method must beat to count as having learned
     extension = "extension"  # the project's own, beyond the paper: compared with GIM-MORL in a family of its own
     ceiling = "ceiling"  # a scripted planner that knows the objects: what the normalised score divides by
+    reference = "reference"  # another MORL method beside the paper's comparison (CAPQL): a family of its own
 
 
 @dataclass
@@ -366,6 +364,25 @@ class RandomSkillsConfig(MethodConfig):
     # the skills it draws from: GIM-MORL's default skill line (behaviour: idle skills dropped), so the floor picks
     # among the skills GIM-MORL may pick
     skill_order: SkillOrder = SkillOrder.behaviour
+
+
+@dataclass
+class CAPQLConfig(MethodConfig):
+    """CAPQL (MORL-Baselines' defaults) under the protocol's rules (every learner's): a reference method."""
+
+    name: str = "capql"
+    learning_rate: float = 3e-4
+    gamma: float = 0.99
+    tau: float = 0.005
+    net_arch: list[int] = field(default_factory=lambda: [256, 256])
+    num_q_nets: int = 2
+    alpha: float = 0.2  # the entropy coefficient
+    weight_angle_deg: float = 22.5  # CAPQL.train's weight sampler: weights within this angle of the equal one
+    # the protocol's rules (DDPGConfig's): one gradient step per control step from the 100th, batches of 64
+    gradient_updates: int = 1
+    learning_starts: int = 100
+    batch_size: int = 64
+    buffer_size: int = 60_000
 
 
 def method_schemas() -> dict[str, type[MethodConfig]]:

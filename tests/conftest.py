@@ -124,3 +124,12 @@ def run_sweep(tmp_path, *args, timeout=300):
     parents = [r for r in runs if "mlflow.parentRunId" not in r.data.tags]
     children = [r for r in runs if "mlflow.parentRunId" in r.data.tags]
     return parents, children
+
+
+def installed_methods() -> tuple[str, ...]:
+    """Every registered method whose optional packages are installed (CAPQL needs the peers extra)."""
+    from importlib.util import find_spec
+
+    from gim.morl.methods import method_class, methods
+
+    return tuple(m for m in methods() if all(find_spec(p) for p in method_class(m).requires))

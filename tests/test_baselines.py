@@ -131,7 +131,8 @@ def test_tlo_priority_order_can_put_the_second_objective_first():
     assert tlo_better(np.array([0.0, -4.0]), np.array([100.0, -6.0]), [-5.0], [1, 0]) == 1
 
 
-@pytest.mark.parametrize("scenario", ["sar", "ts", "rg"])
+# TS is run for both by test_fair_comparison (non-stationary) and tests/test_comparison_rules.py
+@pytest.mark.parametrize("scenario", ["sar", "rg"])
 @pytest.mark.parametrize("method", ["ols", "tlo"])
 def test_smoke_baselines_finish_on_every_scenario(tmp_path, monkeypatch, scenario, method):
     monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path}/mlflow.db")

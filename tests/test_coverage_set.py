@@ -32,7 +32,7 @@ def test_an_atomic_runs_agent_acts_as_the_member_its_method_serves(tmp_path):
     for w in ([0.9, 0.1], [0.2, 0.8]):
         member = method_class("ols").member_for(run.members, np.array(w))
         with torch.no_grad():
-            want = actor_from_params(member["params"])(torch.as_tensor(obs).reshape(1, -1)).numpy()[0]
+            want = actor_from_params(member.params)(torch.as_tensor(obs).reshape(1, -1)).numpy()[0]
         np.testing.assert_array_equal(agent.eval(obs, np.array(w)), want)
 
 

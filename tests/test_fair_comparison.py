@@ -22,7 +22,7 @@ from gim.morl.rules import (
     updates_per_control_step,
 )
 
-from conftest import constant_library
+from conftest import constant_library, installed_methods
 
 
 def test_every_method_meets_the_same_layouts_and_spends_the_whole_training_budget(tmp_path, monkeypatch):
@@ -30,7 +30,7 @@ def test_every_method_meets_the_same_layouts_and_spends_the_whole_training_budge
     constant_library(tmp_path)
     every = 4  # the smoke budget's move interval: 4 training blocks of 1 episode
     frames, summaries = {}, {}
-    for m in methods():
+    for m in installed_methods():
         cfg = compose(
             ["scenario=ts", "stationary=false", f"method={m}", f"skills={tmp_path / 'lib'}", f"runs_dir={tmp_path}"]
         )

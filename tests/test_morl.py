@@ -159,7 +159,7 @@ def test_the_test_schedule_is_the_paper_table_in_order():
     [
         (
             "method=nsga",
-            "gim: error: unknown method 'nsga'; valid choices: gim_morl, gim_morl_drift, im_morl, ols, oracle, "
+            "gim: error: unknown method 'nsga'; valid choices: capql, gim_morl, gim_morl_drift, im_morl, ols, oracle, "
             "random_actions, random_skills, tlo",
         ),
         (
@@ -203,12 +203,19 @@ def test_gim_morl_without_a_library_says_how_to_make_one(tmp_path):
         run_protocol(compose(["method=gim_morl", f"runs_dir={tmp_path}"]))
 
 
-# the non-stationary group of every method on TS is run by test_fair_comparison; here every scenario
+# the non-stationary group of every method on TS is run by test_fair_comparison; here each method on every
+# scenario once, and in both groups
 @pytest.mark.parametrize(
-    "scenario, stationary",
-    [("sar", True), ("ts", True), ("rg", True), ("sar", False), ("rg", False)],
+    "method, scenario, stationary",
+    [
+        ("gim_morl", "sar", False),
+        ("gim_morl", "ts", True),
+        ("gim_morl", "rg", True),
+        ("im_morl", "sar", True),
+        ("im_morl", "ts", True),
+        ("im_morl", "rg", False),
+    ],
 )
-@pytest.mark.parametrize("method", ["gim_morl", "im_morl"])
 def test_smoke_protocol_finishes_everywhere(tmp_path, monkeypatch, scenario, stationary, method):
     monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path}/mlflow.db")
     constant_library(tmp_path)
@@ -281,7 +288,8 @@ def test_a_killed_morl_run_resumes_to_the_same_results(tmp_path):
 
 
 def test_a_morl_sweep_of_two_seeds_records_two_children_under_one_parent(tmp_path):
-    args = ("morl", "run", "-m", "seed=0,1", "method=im_morl", "scenario=ts", "hydra/launcher=joblib")
+    # a floor plays only the test phase: the launcher's mechanics at a few seconds a job
+    args = ("morl", "run", "-m", "seed=0,1", "method=random_actions", "scenario=ts", "hydra/launcher=joblib")
     parents, children = run_sweep(tmp_path, *args)
     assert len(parents) == 1 and parents[0].info.run_name == "morl-sweep"
     assert sorted(c.data.params["seed"] for c in children) == ["0", "1"]
@@ -302,10 +310,10 @@ def test_a_new_preference_in_the_outgoing_policys_region_keeps_that_policy():
 
 
 def test_a_submitit_local_sweep_records_both_runs(tmp_path):
-    args = ("morl", "run", "-m", "seed=0,1", "method=im_morl", "scenario=rg", "hydra/launcher=submitit_local")
+    args = ("morl", "run", "-m", "seed=0,1", "method=random_actions", "scenario=rg", "hydra/launcher=submitit_local")
     _, children = run_sweep(tmp_path, *args, timeout=400)
     for seed in (0, 1):
-        assert (tmp_path / "morl" / "rg" / "stationary" / "im_morl" / f"seed{seed}" / "summary.json").is_file()
+        assert (tmp_path / "morl" / "rg" / "stationary" / "random_actions" / f"seed{seed}" / "summary.json").is_file()
     assert sorted(c.data.params["seed"] for c in children) == ["0", "1"]
 
 

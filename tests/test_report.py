@@ -181,8 +181,8 @@ def test_report_rejects_an_unknown_compared_method(tmp_path, name):
     assert out.returncode == 2
     assert (
         out.stderr.strip()
-        == f"gim: error: unknown method '{name}' in --compare; valid: im-morl, ols, tlo, gim-morl-drift, oracle, "
-        "random-actions, random-skills"
+        == f"gim: error: unknown method '{name}' in --compare; valid: im-morl, ols, tlo, gim-morl-drift, capql, "
+        "oracle, random-actions, random-skills"
     )
 
 

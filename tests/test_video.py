@@ -104,23 +104,27 @@ def test_morl_show_plays_the_member_serving_a_preference(monkeypatch, capsys, tm
 
 
 def test_the_member_is_chosen_by_each_methods_own_test_rule():
+    from gim.morl.coverage_set import CoverageMember
     from gim.morl.methods.gim_morl import GIMMORL
     from gim.morl.methods.ols import OLS
     from gim.morl.methods.random_actions import RandomActions
     from gim.morl.methods.tlo import TLO
 
     rfpb = [
-        {"name": "[low, high]", "meta": {"region": [0, 2], "beta": -5.0}},
-        {"name": "[high, low]", "meta": {"region": [2, 0], "beta": -1.0}},
+        CoverageMember("[low, high]", {}, region=[0, 2], beta=-5.0),
+        CoverageMember("[high, low]", {}, region=[2, 0], beta=-1.0),
     ]
     # [medium, medium] is empty: RFPB takes the more robust of its two neighbours
-    assert GIMMORL.member_for(rfpb, np.array([0.5, 0.5]))["name"] == "[high, low]"
-    assert GIMMORL.member_for(rfpb, np.array([0.1, 0.9]))["name"] == "[low, high]"
+    assert GIMMORL.member_for(rfpb, np.array([0.5, 0.5])).name == "[high, low]"
+    assert GIMMORL.member_for(rfpb, np.array([0.1, 0.9])).name == "[low, high]"
     assert GIMMORL.member_for([], np.array([0.5, 0.5])) is None
-    values = [{"name": "a", "meta": {"value": [-10.0, 0.0]}}, {"name": "b", "meta": {"value": [-20.0, 20.0]}}]
+    values = [
+        CoverageMember("a", {}, region=[1.0, 0.0], value=[-10.0, 0.0]),
+        CoverageMember("b", {}, region=[0.0, 1.0], value=[-20.0, 20.0]),
+    ]
     for cls in (OLS, TLO):
-        assert cls.member_for(values, np.array([0.9, 0.1]))["name"] == "a"
-        assert cls.member_for(values, np.array([0.3, 0.7]))["name"] == "b"
+        assert cls.member_for(values, np.array([0.9, 0.1])).name == "a"
+        assert cls.member_for(values, np.array([0.3, 0.7])).name == "b"
     assert RandomActions.member_for([], np.array([0.5, 0.5])) is None
 
 

@@ -11,7 +11,7 @@ from gim.bench.common import _filled, box_env, env_steps_per_second, throwaway_l
 from gim.bench.env import bench_env, bench_startup
 from gim.bench.learner import bench_batched, bench_sanity, bench_update, gemm_floor_ms, update_gemms
 from gim.bench.price import bench_price, oracle_step_seconds, run_seconds, step_costs
-from gim.bench.throughput import SB3_DEFAULTS, bench_learning_step, bench_morl, bench_skills
+from gim.bench.throughput import SB3_DEFAULTS, bench_capql, bench_learning_step, bench_morl, bench_skills
 
 __all__ = [
     "ALL",
@@ -19,6 +19,7 @@ __all__ = [
     "SB3_DEFAULTS",
     "_filled",
     "bench_batched",
+    "bench_capql",
     "bench_env",
     "bench_learning_step",
     "bench_morl",
@@ -49,10 +50,12 @@ BENCHMARKS: dict[str, tuple] = {
     "morl": (bench_morl, "morl", []),  # with a throwaway library on a fresh clone
     "price": (bench_price, "price", []),
     "sanity": (bench_sanity, "sanity", []),
+    "capql": (bench_capql, "capql", ["budget=default"]),  # the optional extra (MORL-Baselines)
 }
 
 
-#: what a bare ``gim bench`` (``make bench``) runs, in this order: all but the minutes-long sanity anchor
+#: what a bare ``gim bench`` (``make bench``) runs, in this order: all but the minutes-long sanity anchor and
+#: CAPQL's (the optional extra)
 ALL = ("env", "update", "batched", "step", "skills", "startup", "morl", "price")
 
 

@@ -168,3 +168,38 @@ def bench_learning_step(overrides: list[str], repeats: int = 5) -> dict:
         out[f"{kind}_ratio_range"] = [round(float(paired.min()), 3), round(float(paired.max()), 3)]
     out["repeats"] = repeats
     return out
+
+
+def bench_capql(overrides: list[str], repeats: int = 3) -> dict:
+    """CAPQL's cost per control step against the project's DDPG, in this process, interleaved: one training
+    block of the budget's ``episodes_per_preference`` TS episodes each, past ``learning_starts``, both at one
+    gradient step per control step (CAPQL: MORL-Baselines' ``update()`` over two preference-conditioned
+    critics; IM-MORL: the lean DDPG update).  Needs the optional extra (MORL-Baselines)."""
+    from gim.envs import make_env
+    from gim.morl.methods import method_class
+    from gim.morl.preflight import check_requirements
+
+    check_requirements(method_class("capql"))
+
+    def block(name):
+        cfg = compose([*overrides, f"method={name}", "scenario=ts"])
+        method = method_class(name)(cfg, make_env(cfg), 0)
+        method.train_block(0, 2)  # past learning_starts (100 control steps for both)
+        start = time.perf_counter()
+        _, records = method.train_block(1, int(cfg.protocol.episodes_per_preference))
+        rate = sum(r.length for r in records) / (time.perf_counter() - start)
+        method.close()
+        return rate
+
+    rates: dict[str, list[float]] = {"capql": [], "im_morl": []}
+    for r in range(repeats):
+        for name in ("capql", "im_morl") if r % 2 == 0 else ("im_morl", "capql"):
+            rates[name].append(block(name))
+    paired = np.array(rates["im_morl"]) / np.array(rates["capql"])
+    return {
+        "capql_steps_per_s": round(float(np.median(rates["capql"])), 1),
+        "im_morl_steps_per_s": round(float(np.median(rates["im_morl"])), 1),
+        "capql_cost_over_ddpg": round(float(np.median(paired)), 2),  # seconds per CAPQL step / per DDPG step
+        "capql_cost_over_ddpg_range": [round(float(paired.min()), 2), round(float(paired.max()), 2)],
+        "repeats": repeats,
+    }

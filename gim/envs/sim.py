@@ -49,6 +49,7 @@ class BulletClient(_BulletClient):
 
     _client = -1
 
+
 # Collision groups (bit masks).  A body collides with another when
 # (groupA & maskB) and (groupB & maskA); a ray hits a body when
 # (body.group & ray_mask) and (1 & body.mask).

@@ -163,8 +163,8 @@ def _pair_rows(df, pairs: list[tuple[str, str]], scen, group, col, labels) -> li
     return rows
 
 
-def _fmt(x: float, d: int = 2) -> str:
-    return "n/a" if x is None or not np.isfinite(x) else f"{x:.{d}f}"
+def _fmt(x: float, digits: int = 2) -> str:
+    return "n/a" if x is None or not np.isfinite(x) else f"{x:.{digits}f}"
 
 
 def _row_text(r: dict, labels) -> str:

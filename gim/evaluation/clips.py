@@ -22,9 +22,9 @@ CLIP_FPS = 8
 
 def _run_folder(runs: Path, scenario: str) -> Path | None:
     for group in ("stationary", "nonstationary"):
-        d = runs / "morl" / scenario / group / OURS / "seed0"
-        if (d / "summary.json").is_file():
-            return d
+        folder = runs / "morl" / scenario / group / OURS / "seed0"
+        if (folder / "summary.json").is_file():
+            return folder
     return None
 
 

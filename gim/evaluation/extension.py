@@ -102,46 +102,46 @@ def detection_table(runs: Path | None, ext: str, scenarios: list[str]) -> list[d
         for group in ("stationary", "nonstationary"):
             found = {}
             for seed_dir in sorted((Path(runs) / "morl" / scen / group / ext).glob("seed*")):
-                d = run_detection(seed_dir)
-                if d is not None:
-                    found[int(seed_dir.name[4:])] = d
+                det = run_detection(seed_dir)
+                if det is not None:
+                    found[int(seed_dir.name[4:])] = det
             if not found:
                 continue
-            per_seed_delay = [np.mean(d["delays"]) for d in found.values() if d["delays"]]
-            per_seed_agent = [np.mean(d["agent_delays"]) for d in found.values() if d["agent_delays"]]
-            with_moves = [d for d in found.values() if d["moves"]]
+            per_seed_delay = [np.mean(det["delays"]) for det in found.values() if det["delays"]]
+            per_seed_agent = [np.mean(det["agent_delays"]) for det in found.values() if det["agent_delays"]]
+            with_moves = [det for det in found.values() if det["moves"]]
             shown = max(sorted(found), key=lambda k: len(found[k]["alarms"]))  # the figure's seed: most alarms
-            moves = sum(len(d["moves"]) for d in found.values())
+            moves = sum(len(det["moves"]) for det in found.values())
             rows.append(
                 {
                     "scenario": scen,
                     "group": group,
                     "seeds": sorted(found),
                     "moves": moves,
-                    "missed": sum(d["missed"] for d in found.values()),
+                    "missed": sum(det["missed"] for det in found.values()),
                     "delay_mean": float(np.mean(per_seed_delay)) if per_seed_delay else float("nan"),
                     "delay_std": float(np.std(per_seed_delay)) if per_seed_delay else float("nan"),
                     "agent_delay_mean": float(np.mean(per_seed_agent)) if per_seed_agent else float("nan"),
                     "agent_delay_std": float(np.std(per_seed_agent)) if per_seed_agent else float("nan"),
                     # circular-shift permutation test of alarm times against move times, pooled over the seeds
                     "shift_p": pooled_shift_p(
-                        [d["shift_null"] for d in with_moves], [d["detected"] for d in with_moves]
+                        [det["shift_null"] for det in with_moves], [det["detected"] for det in with_moves]
                     )
                     if with_moves
                     else float("nan"),
-                    "false_per_100_mean": float(np.mean([d["false_per_100"] for d in found.values()]))
+                    "false_per_100_mean": float(np.mean([det["false_per_100"] for det in found.values()]))
                     if group == "stationary"
                     else float("nan"),
-                    "false_per_100_std": float(np.std([d["false_per_100"] for d in found.values()]))
+                    "false_per_100_std": float(np.std([det["false_per_100"] for det in found.values()]))
                     if group == "stationary"
                     else float("nan"),
-                    "alarms_per_seed": float(np.mean([len(d["alarms"]) for d in found.values()])),
-                    "alarms_per_100": float(np.mean([d["alarms_per_100"] for d in found.values()])),
-                    "missed_share": sum(d["missed"] for d in found.values()) / moves if moves else float("nan"),
-                    "chance_missed": float(np.nanmean([d["chance_missed"] for d in found.values()]))
+                    "alarms_per_seed": float(np.mean([len(det["alarms"]) for det in found.values()])),
+                    "alarms_per_100": float(np.mean([det["alarms_per_100"] for det in found.values()])),
+                    "missed_share": sum(det["missed"] for det in found.values()) / moves if moves else float("nan"),
+                    "chance_missed": float(np.nanmean([det["chance_missed"] for det in found.values()]))
                     if moves
                     else float("nan"),
-                    "gap": min((d["gap"] for d in found.values() if d["moves"]), default=0),
+                    "gap": min((det["gap"] for det in found.values() if det["moves"]), default=0),
                     "example": found[shown],
                     "example_seed": shown,
                 }

@@ -263,7 +263,7 @@ def add_hypervolume(df: pd.DataFrame, references: dict[str, list[float]]) -> pd.
         base = {
             i: row.points
             for i, row in part.iterrows()
-            if getattr(specs.get(row.method), "role", "") not in ("extension", "ceiling")
+            if getattr(specs.get(row.method), "role", "") not in ("extension", "reference", "ceiling")
         }
         hv = normalised_hypervolumes(base or {i: row.points for i, row in part.iterrows()}, ref)
         for i, v in hv.items():

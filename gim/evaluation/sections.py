@@ -35,8 +35,8 @@ class MethodLabels(dict):
 LABEL = MethodLabels()
 
 
-def _fmt(x, d: int = 2) -> str:
-    return "n/a" if x is None or (isinstance(x, float) and not np.isfinite(x)) else f"{x:.{d}f}"
+def _fmt(x, digits: int = 2) -> str:
+    return "n/a" if x is None or (isinstance(x, float) and not np.isfinite(x)) else f"{x:.{digits}f}"
 
 
 def _ci(r: dict) -> str:
@@ -83,16 +83,23 @@ def phase1_section(sk: pd.DataFrame, curves: pd.DataFrame, figs: dict, missing: 
 
 
 def extension_section(df, runs, figs) -> list[str]:
-    """The project's extensions (``role: extension``) against GIM-MORL, and their drift detection: not the paper's."""
+    """The project's extensions (``role: extension``) against GIM-MORL, and their drift detection, then the
+    reference methods (``role: reference``, e.g. CAPQL) against GIM-MORL: none of them in the paper's claims."""
     from gim.evaluation import extension
 
     md: list[str] = []
-    for ext in [m for m in registered("extension") if m in set(df.method)]:
+    beside = [(m, "extension") for m in registered("extension")] + [(m, "reference") for m in registered("reference")]
+    for ext, role in [(m, r) for m, r in beside if m in set(df.method)]:
+        title = (
+            f"## Beyond the paper: {LABEL[ext]} against GIM-MORL (the project's extension, not the paper's claim)"
+            if role == "extension"
+            else f"## Beside the paper: {LABEL[ext]} against GIM-MORL (a reference method, not the paper's claim)"
+        )
         md += [
-            f"## Beyond the paper: {LABEL[ext]} against GIM-MORL (the project's extension, not the paper's claim)",
+            title,
             "",
-            "Paired by seed, two-sided Wilcoxon, Holm over this extension's own family (every scenario x group of "
-            'one metric); the verdict reads "better than GIM-MORL" by the report\'s rules.',
+            f"Paired by seed, two-sided Wilcoxon, Holm over {LABEL[ext]}'s own family (every scenario x group of "
+            f'one metric); the verdict reads "{LABEL[ext]} better than GIM-MORL" by the report\'s rules.',
             "",
             "| group | scenario | metric | mean ext. | mean GIM-MORL | Holm p (attainable) | HL [95 % CI] | A12 "
             "| verdict | why |",
@@ -108,6 +115,9 @@ def extension_section(df, runs, figs) -> list[str]:
                     f"({_fmt(r['attainable_p'], 3)}) | {_fmt(r['hl'], 3)} [{_fmt(r['hl_low'], 3)}, "
                     f"{_fmt(r['hl_high'], 3)}] | {_fmt(r['a12'])} | {r['verdict']} | {r['reason']} |"
                 )
+        if role == "reference":
+            md.append("")
+            continue
         rows = extension.detection_table(runs, ext, report_scenarios(df))
         md += [
             "",

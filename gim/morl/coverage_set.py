@@ -1,4 +1,5 @@
-"""A finished run's policy coverage set as an agent that other MORL code can evaluate.
+"""A policy coverage set: its members (:class:`CoverageMember`), and a finished run's set as an agent that other
+MORL code can evaluate.
 
 MORL-Baselines' evaluation (``morl_baselines.common.evaluation.eval_mo`` and ``policy_evaluation_mo``) plays
 an episode by calling ``agent.eval(obs, w)`` for each step's action and discounts with ``agent.gamma``.
@@ -16,6 +17,7 @@ reset (pass it to the evaluation, or call :meth:`reset_skill_clock` after your o
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -23,6 +25,39 @@ import gymnasium as gym
 import numpy as np
 
 from gim.errors import UserError
+
+
+@dataclass(frozen=True)
+class CoverageMember:
+    """One policy of a coverage set: its name, its actor's parameters, and what its method's test rule reads.
+
+    ``region`` is the preference region it serves (RFPB's fuzzy region for IM-MORL and GIM-MORL, OLS's corner
+    weight, TLO's ``[primary objective, threshold]``); ``value`` its value vector V (OLS and TLO serve
+    ``max w . V``); ``beta`` its robustness (RFPB's choice); ``weight`` and ``threshold`` OLS's and TLO's own
+    coordinates.  A field a method does not use is None and is left out of the run's ``manifest.json``."""
+
+    name: str
+    params: dict[str, Any]
+    region: list
+    value: list[float] | None = None
+    beta: float | None = None
+    weight: list[float] | None = None
+    threshold: float | None = None
+
+    #: the manifest's keys after ``name``, in this order
+    FIELDS = ("region", "weight", "threshold", "beta", "value")
+
+    def manifest(self) -> dict[str, Any]:
+        """Its ``coverage_set/manifest.json`` entry (no parameters: those are in ``policies.safetensors``)."""
+        return {"name": self.name, **{k: getattr(self, k) for k in self.FIELDS if getattr(self, k) is not None}}
+
+    @classmethod
+    def from_manifest(cls, entry: dict[str, Any], params: dict[str, Any]) -> CoverageMember:
+        """The member a manifest entry names, with its parameters (UserError, one line, for a malformed entry)."""
+        unknown = set(entry) - {"name", *cls.FIELDS}
+        if "name" not in entry or "region" not in entry or unknown:
+            raise UserError(f"a coverage-set manifest entry is malformed: {sorted(entry)}")
+        return cls(params=params, **entry)
 
 
 class CoverageSetAgent:
@@ -39,28 +74,28 @@ class CoverageSetAgent:
         if not self.method.learns or not self.run.members:
             raise UserError(f"{self.run.folder}: {cfg.method.name} kept no policies to evaluate")
         self.gamma = float(cfg.method.ddpg.gamma)
-        self.library = resolve_library(cfg).to("cpu") if self.method.uses_skills else None
+        self.library = resolve_library(cfg, "cpu") if self.method.uses_skills else None
         self.line = run_skill_line(self.run, self.library) if self.library is not None else []
         self.skill_steps = int(cfg.method.skill_steps) if self.library is not None else 1
         self._actors: dict[str, Any] = {}
         self._skill: int | None = None
         self._left = 0
 
-    def member(self, w: np.ndarray) -> dict[str, Any]:
+    def member(self, w: np.ndarray) -> CoverageMember:
         """The coverage-set member serving ``w`` (the method's own test rule)."""
         m = self.method.member_for(self.run.members, np.asarray(w, dtype=np.float64))
         if m is None:
             raise UserError(f"{self.run.folder}: no member serves the preference {np.asarray(w).tolist()}")
         return m
 
-    def _act(self, member: dict[str, Any], obs: np.ndarray) -> np.ndarray:
+    def _act(self, member: CoverageMember, obs: np.ndarray) -> np.ndarray:
         import torch
 
         from gim.morl.playback import actor_from_params
 
-        name = member["name"]
+        name = member.name
         if name not in self._actors:
-            self._actors[name] = actor_from_params(member["params"])
+            self._actors[name] = actor_from_params(member.params)
         with torch.no_grad():
             return self._actors[name](torch.as_tensor(obs, dtype=torch.float32).reshape(1, -1)).numpy()[0]
 

@@ -27,15 +27,16 @@ import numpy as np
 from omegaconf import DictConfig
 
 from gim.errors import UserError
+from gim.morl.coverage_set import CoverageMember
 
 
 @dataclass
 class FinishedRun:
-    """A phase-2 run folder's config and coverage set (members as ``coverage_set()`` returns them)."""
+    """A phase-2 run folder's config and coverage set."""
 
     folder: Path
     cfg: DictConfig
-    members: list[dict[str, Any]]
+    members: list[CoverageMember]
     summary: dict[str, Any] = field(default_factory=dict)
 
     @property
@@ -76,11 +77,7 @@ def load_run(folder: str | Path, **overrides: str) -> FinishedRun:
         policies = load_policies(folder / "coverage_set")
     except (SafetensorError, OSError, ValueError) as exc:
         raise UserError(f"unreadable coverage set {folder / 'coverage_set' / 'policies.safetensors'}: {exc}") from exc
-    members = []
-    for m in meta.get("members", []):
-        name = m["name"]
-        params = policies.get(name, {})
-        members.append({"name": name, "params": params, "meta": {k: v for k, v in m.items() if k != "name"}})
+    members = [CoverageMember.from_manifest(m, policies.get(m.get("name"), {})) for m in meta.get("members", [])]
     return FinishedRun(folder, cfg, members, summary)
 
 
@@ -191,8 +188,8 @@ def show_run(
         else:
             why = "kept no policies" if not run.members else "has no member serving it"
         raise UserError(f"{run.folder}: {cfg.method.name} {why} (preference {preference.tolist()})")
-    actor = actor_from_params(member["params"])
-    library = resolve_library(cfg).to("cpu") if cls.uses_skills else None
+    actor = actor_from_params(member.params)
+    library = resolve_library(cfg, "cpu") if cls.uses_skills else None
     if max_frames is not None:
         every = max(every, math.ceil(int(cfg.env.sim.episode_steps) / max(1, max_frames - 1)))
     env = make_env(cfg)
@@ -203,7 +200,7 @@ def show_run(
         title = (
             f"{label(cfg.method.name)} on {env.scenario.label or env.scenario.name} "
             f"{group_name(bool(cfg.stationary))}, "
-            f"seed {int(cfg.seed)}\nP=({w})  member {member['name']}{cls.member_legend}"
+            f"seed {int(cfg.seed)}\nP=({w})  member {member.name}{cls.member_legend}"
         )
         clip = ClipRecorder(recorder, every, title=title, inches=inches or FRAME_INCHES, dpi=dpi or FRAME_DPI)
         if library is not None:
@@ -230,7 +227,7 @@ def show_run(
         episode = recorder.episode
         frames = record_episode(top, clip, act, caption=caption)
         shown = Shown(
-            member["name"], episode, clip.steps, clip.vector_return, chosen, frames, clip.objectives, env.layout_moves
+            member.name, episode, clip.steps, clip.vector_return, chosen, frames, clip.objectives, env.layout_moves
         )
     finally:
         env.close()

@@ -41,8 +41,9 @@ def newest_library(runs_dir: str | Path) -> Path | None:
     return libs[-1].parent if libs else None
 
 
-def resolve_library(cfg: DictConfig):
-    """The skill library GIM-MORL uses: ``skills=PATH`` or the newest one (says which)."""
+def resolve_library(cfg: DictConfig, device: str | None = None):
+    """The skill library GIM-MORL uses: ``skills=PATH`` or the newest one (says which), on ``device`` (the
+    driver's; ``compute.device`` when None)."""
     from gim.skills.library import SkillLibrary
 
     path = cfg.skills
@@ -53,9 +54,9 @@ def resolve_library(cfg: DictConfig):
                 f"no skill library under {cfg.runs_dir}/skills; make one with 'gim skills train' or pass skills=PATH"
             )
         print(f"using the newest skill library: {path}", file=sys.stderr)
-    from gim.ddpg import resolve_device
+    from gim.device import resolve_device
 
-    return SkillLibrary.load(path).to(resolve_device(cfg.compute))
+    return SkillLibrary.load(path).to(device if device is not None else resolve_device(cfg.compute))
 
 
 def train_block_sizes(cfg: DictConfig) -> list[int]:
@@ -70,6 +71,16 @@ def protocol_counts(cfg: DictConfig) -> dict:
     p = cfg.protocol
     keys = ("train_episodes", "episodes_per_preference", "eval_episodes", "test_episodes", "preference_step")
     return {k: p[k] for k in keys}
+
+
+def check_requirements(cls) -> None:
+    """Refuse a method whose optional packages are not installed (one line, before anything is written)."""
+    from importlib.util import find_spec
+
+    lacking = [p for p in cls.requires if find_spec(p) is None]
+    if lacking:
+        how = f"; install with {cls.install}" if cls.install else ""
+        raise UserError(f"method={cls.name} needs {', '.join(lacking)}, which is not installed{how}")
 
 
 def check_budget(cfg: DictConfig) -> None:
@@ -101,12 +112,14 @@ def check_budget(cfg: DictConfig) -> None:
         )
 
 
-def validate(cfg: DictConfig):
-    """Everything that can be checked before a run folder is made; returns (env, library)."""
+def validate(cfg: DictConfig, device: str | None = None):
+    """Everything that can be checked before a run folder is made; returns (method class, env, library), the
+    library on ``device``."""
     from gim.envs import make_env
     from gim.morl.methods import method_class
 
     cls = method_class(cfg.method.name)
+    check_requirements(cls)
     check_budget(cfg)
     env = make_env(cfg)
     try:
@@ -120,7 +133,7 @@ def validate(cfg: DictConfig):
             )
         library = None
         if cls.uses_skills:
-            library = resolve_library(cfg)
+            library = resolve_library(cfg, device)
             library.check_spaces(env.observation_space, env.action_space)
     except Exception:
         env.close()
@@ -141,6 +154,7 @@ def sweep_preflight():
             runs.check_writable(cfg.runs_dir)
             loaded[("runs_dir", str(cfg.runs_dir))] = True
         cls = method_class(cfg.method.name)
+        check_requirements(cls)
         check_budget(cfg)
         if cls.uses_skills and cfg.skills is not None and "${" not in str(cfg.skills):
             key = str(cfg.skills)

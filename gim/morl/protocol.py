@@ -34,6 +34,7 @@ import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
 from gim import runs
+from gim.envs.wrappers import scalarise
 from gim.errors import UserError
 from gim.morl.preflight import (  # noqa: F401  (the pre-run checks; tests reach some through this module)
     check_budget,
@@ -65,17 +66,17 @@ def run_protocol(cfg: DictConfig, progress: bool = True) -> dict:
     from gim.ddpg import configure_torch
 
     runs.check_writable(cfg.runs_dir)
-    configure_torch(cfg.compute)
-    validated = validate(cfg)
+    device = configure_torch(cfg.compute)  # the one place a run resolves its device
+    validated = validate(cfg, device)
     try:
         with runs.one_writer(run_dir_for(cfg)):
-            return _run_protocol(cfg, validated, progress)
+            return _run_protocol(cfg, validated, device, progress)
     except UserError:
         validated[1].close()
         raise
 
 
-def _run_protocol(cfg: DictConfig, validated, progress: bool) -> dict:
+def _run_protocol(cfg: DictConfig, validated, device: str, progress: bool) -> dict:
     import mlflow
     from tqdm.auto import tqdm
 
@@ -89,7 +90,7 @@ def _run_protocol(cfg: DictConfig, validated, progress: bool) -> dict:
         env.close()
         print(f"{out}: already finished", file=sys.stderr)
         return json.loads((out / "summary.json").read_text())
-    method = cls(cfg, env, int(cfg.seed), library)
+    method = cls(cfg, env, int(cfg.seed), library, device)
     prefs = preference_schedule(cfg, method.n_objectives)
     sizes = train_block_sizes(cfg)
     n_train = len(sizes)
@@ -192,7 +193,7 @@ def _row(phase: str, block: int, pref: np.ndarray, rec) -> dict:
     row.update({"layout": int(rec.layout_moves), "layout_hash": rec.layout_hash})
     row.update({f"w{i + 1}": float(w) for i, w in enumerate(pref)})
     row.update({f"return{i + 1}": float(v) for i, v in enumerate(rec.vector_return)})
-    row["scalarised"] = float(np.dot(pref, rec.vector_return))
+    row["scalarised"] = scalarise(rec.vector_return, pref)
     row["length"] = int(rec.length)
     row["kind"] = rec.kind
     return row
@@ -227,13 +228,13 @@ def _finish(cfg: DictConfig, out: Path, rows: list[dict], method, prefs, mlflow_
     cs_dir.mkdir(parents=True)
     method.write_records(out)
     members = method.coverage_set()
-    save_policies(cs_dir, {m["name"]: m["params"] for m in members})
+    save_policies(cs_dir, {m.name: m.params for m in members})
     (cs_dir / "manifest.json").write_text(
         json.dumps(
             {
                 "method": cfg.method.name,
                 "scenario": cfg.scenario.name,
-                "members": [{"name": m["name"], **m["meta"]} for m in members],
+                "members": [m.manifest() for m in members],
             },
             indent=2,
         )

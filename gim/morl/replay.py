@@ -50,13 +50,31 @@ class VectorRewardReplayBuffer(ReplayBuffer):
         load_replay(self, path)
 
 
-class RelabellingReplayBuffer(VectorRewardReplayBuffer):
-    """Samples carry ``preference . vector_reward``: the reward under the preference served now."""
+class _OwnWeight:
+    """The preference of a buffer built without an env to read it from (1/n each until set)."""
 
-    def __init__(self, *args, **kwargs) -> None:
-        super().__init__(*args, **kwargs)
-        n = self.vector_rewards.shape[2]
+    def __init__(self, n: int) -> None:
         self.preference = np.full(n, 1.0 / n)
+
+
+class RelabellingReplayBuffer(VectorRewardReplayBuffer):
+    """Samples carry ``preference . vector_reward``: the reward under the preference served now.
+
+    The preference has one owner: ``weights``, the env wrapper that scalarises the learner's reward
+    (:class:`~gim.envs.wrappers.LinearScalarisation`, GIM-MORL's skill execution); the buffer reads its
+    ``preference`` at every sample and keeps no copy.  Built alone (no ``weights``), it owns one, 1/n each."""
+
+    def __init__(self, *args, weights=None, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.weights = weights if weights is not None else _OwnWeight(self.vector_rewards.shape[2])
+
+    @property
+    def preference(self) -> np.ndarray:
+        return self.weights.preference
+
+    @preference.setter
+    def preference(self, value) -> None:
+        self.weights.preference = np.asarray(value, dtype=np.float64)
 
     def _get_samples(self, batch_inds, env=None):
         data = ReplayBuffer._get_samples(self, batch_inds, env)

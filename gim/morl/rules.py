@@ -69,11 +69,11 @@ TEST_LEARNING = {
 
 def updates_per_control_step(cfg) -> float:
     """Gradient steps per control step of the run's learner (HDDPG: per decision of ``skill_steps`` steps)."""
-    d = cfg.method.get("ddpg")
-    if d is None:
+    ddpg = cfg.method.get("ddpg")
+    if ddpg is None:
         return 0.0
     steps_per_action = int(cfg.method.get("skill_steps", 1) or 1)
-    return float(int(d.gradient_steps)) / (int(d.train_freq) * steps_per_action)
+    return float(int(ddpg.gradient_steps)) / (int(ddpg.train_freq) * steps_per_action)
 
 
 def rules_of(cfg) -> dict[str, Any]:

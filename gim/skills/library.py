@@ -26,14 +26,11 @@ FORMAT = "gim-skill-library/1"
 
 
 def actor_network(obs_dim: int, act_dim: int, net_arch: list[int]) -> nn.Sequential:
-    """The DDPG actor: Linear-ReLU per hidden layer, then Linear-Tanh (SB3's ``actor.mu``)."""
-    layers: list[nn.Module] = []
-    last = obs_dim
-    for width in net_arch:
-        layers += [nn.Linear(last, width), nn.ReLU()]
-        last = width
-    layers += [nn.Linear(last, act_dim), nn.Tanh()]
-    return nn.Sequential(*layers)
+    """The DDPG actor: Linear-ReLU per hidden layer, then Linear-Tanh: SB3's ``actor.mu``, built by SB3's own
+    ``create_mlp`` (the same layers and state-dict keys)."""
+    from stable_baselines3.common.torch_layers import create_mlp
+
+    return nn.Sequential(*create_mlp(obs_dim, act_dim, list(net_arch), nn.ReLU, squash_output=True))
 
 
 def skills_checksum(names: list[str]) -> str:

@@ -134,9 +134,9 @@ def quick_turn_left(x: SkillInput) -> float:
 
 
 def bounce_back(x: SkillInput, tau: float = TAU) -> float:
-    d = np.asarray(x.distances)
-    away = float(d.min()) >= x.start_nearest + BOUNCE_GAIN
-    return -1.0 if bool(np.any(d < tau)) or not away else 0.0
+    distances = np.asarray(x.distances)
+    away = float(distances.min()) >= x.start_nearest + BOUNCE_GAIN
+    return -1.0 if bool(np.any(distances < tau)) or not away else 0.0
 
 
 def turn_around(x: SkillInput) -> float:

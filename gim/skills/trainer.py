@@ -69,13 +69,13 @@ class SkillTrainer:
         self.ckpt = self.run_dir / "checkpoint"
         env_cfg = OmegaConf.to_object(cfg.env)
         tau = float(cfg.skill_learning.tau)
-        d = cfg.skill_learning.ddpg
+        ddpg = cfg.skill_learning.ddpg
         make = world or (lambda: None)
         self.envs = [SkillEnv(s, env_cfg, tau, make()) for s in SKILLS]
         self.eval_env = SkillEnv(SKILLS[0], env_cfg, tau, make())
         self.episode_steps = int(cfg.env.sim.episode_steps)
         self.models = [
-            make_ddpg(SkillDDPG, env, d, stream_seed(self.seed, k, 11), self.device, bool(cfg.compute.lean_update))
+            make_ddpg(SkillDDPG, env, ddpg, stream_seed(self.seed, k, 11), self.device, bool(cfg.compute.lean_update))
             for k, env in enumerate(self.envs)
         ]
         sampler_params = OmegaConf.to_container(cfg.sampler)

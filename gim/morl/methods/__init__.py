@@ -3,8 +3,9 @@
 The registry is ``conf/method/*.yaml``: each file names a method, its label
 in the report, its role (``paper``: a method of the paper's comparison;
 ``floor``: learns nothing, what a method must beat; ``extension``: the
-project's own beyond the paper, compared with GIM-MORL apart from the paper's claims; ``ceiling``: a
-scripted planner that knows the objects, the top of the normalised score) and its class
+project's own beyond the paper, compared with GIM-MORL apart from the paper's claims; ``reference``: another
+MORL method (CAPQL), compared with GIM-MORL in a family of its own; ``ceiling``: a scripted planner that knows
+the objects, the top of the normalised score) and its class
 (``target: module:Class``).  Every other part of the project (the config
 check, ``gim reproduce``, ``gim report``, the CLI) reads this registry, so a
 new method is one file here plus one file in ``conf/method/``.  Reading it
@@ -24,7 +25,7 @@ from gim.errors import UserError
 class MethodSpec:
     name: str
     label: str
-    role: str  # "paper", "floor", "extension" or "ceiling"
+    role: str  # "paper", "floor", "extension", "reference" or "ceiling"
     target: str  # "module:Class"
 
 
@@ -43,8 +44,8 @@ def _registry(folder: str) -> dict[str, MethodSpec]:
             raise UserError(f"{path} must set name, label and target ({exc.__class__.__name__})") from exc
         if spec.name != path.stem:
             raise UserError(f"{path}: name '{spec.name}' must match the file name '{path.stem}'")
-        if spec.role not in ("paper", "floor", "extension", "ceiling"):
-            raise UserError(f"{path}: role '{spec.role}' must be paper, floor, extension or ceiling")
+        if spec.role not in ("paper", "floor", "extension", "reference", "ceiling"):
+            raise UserError(f"{path}: role '{spec.role}' must be paper, floor, extension, reference or ceiling")
         out[spec.name] = spec
     return out
 

@@ -13,6 +13,8 @@ import gymnasium as gym
 import numpy as np
 from omegaconf import DictConfig
 
+from gim.device import resolve_device
+from gim.morl.coverage_set import CoverageMember
 from gim.runs import stream_seed
 from gim.skills.library import SkillLibrary
 
@@ -123,14 +125,27 @@ class Method(ABC):
 
     name: str = ""
     uses_skills: bool = False
+    #: the importable packages it needs beyond the project's own (an optional extra), checked before a run starts
+    requires: tuple[str, ...] = ()
+    install: str = ""  # how to get them (said in the error when one is missing)
     learns: bool = True
     #: what a coverage-set member's name means, said beside it in a clip's title (e.g. RFPB's region)
     member_legend: str = ""
 
-    def __init__(self, cfg: DictConfig, env: gym.Env, seed: int, library: SkillLibrary | None = None) -> None:
+    def __init__(
+        self,
+        cfg: DictConfig,
+        env: gym.Env,
+        seed: int,
+        library: SkillLibrary | None = None,
+        device: str | None = None,
+    ) -> None:
         self.cfg = cfg
         self.seed = int(seed)
         self.library = library
+        #: the torch device its networks live on: the one the driver resolved (``gim morl run`` resolves it once,
+        #: with the worker's torch threads); from ``compute.device`` when the method is built on its own
+        self.device = device if device is not None else resolve_device(cfg.compute)
         self.recorder = EpisodeRecorder(env, self.seed)
         self.n_objectives = int(env.unwrapped.reward_space.shape[0])
 
@@ -158,15 +173,14 @@ class Method(ABC):
         """Read what ``save`` wrote."""
 
     @abstractmethod
-    def coverage_set(self) -> list[dict[str, Any]]:
-        """The policies: dicts with ``name``, ``params`` (tensors) and ``meta`` (JSON-able)."""
+    def coverage_set(self) -> list[CoverageMember]:
+        """The policies it learned."""
 
     @classmethod
-    def member_for(cls, members: list[dict[str, Any]], preference: np.ndarray) -> dict[str, Any] | None:
-        """The member of a finished coverage set (``coverage_set()``'s entries) that serves ``preference``,
-        by the method's own test rule (here: ``max w . V`` over the members' ``meta["value"]``); None when
-        no member serves it."""
-        return best_by_value(members, preference, lambda m: m["meta"]["value"])
+    def member_for(cls, members: list[CoverageMember], preference: np.ndarray) -> CoverageMember | None:
+        """The member of a finished coverage set that serves ``preference``, by the method's own test rule
+        (here: ``max w . V`` over the members' ``value``); None when no member serves it."""
+        return best_by_value(members, preference, lambda m: m.value)
 
     def close(self) -> None:
         self.recorder.close()
@@ -186,7 +200,7 @@ class Floor(Method):
     def load(self, folder: Path) -> None:
         pass
 
-    def coverage_set(self) -> list[dict[str, Any]]:
+    def coverage_set(self) -> list[CoverageMember]:
         return []
 
     def random_block(self, top: gym.Env, draw: Callable[[np.random.Generator], Any], block: int, episodes: int):

@@ -24,12 +24,12 @@ def skill_line(cfg, library) -> list[str]:
     return list(library.names)
 
 
-def ou_sigma_for_bins(bins: float, n_skills: int, d) -> float:
+def ou_sigma_for_bins(bins: float, n_skills: int, ddpg) -> float:
     """The OU sigma whose stationary standard deviation is ``bins`` intervals of a line of ``n_skills`` skills
     (an interval is ``2 / n`` wide).  The discrete OU step ``x' = x - theta x dt + sigma sqrt(dt) N`` has the
     stationary variance ``sigma^2 dt / (2 theta dt - (theta dt)^2)``."""
-    theta_dt = float(d.ou_theta) * float(d.ou_dt)
-    return bins * (2.0 / n_skills) * float(np.sqrt((2 * theta_dt - theta_dt**2) / float(d.ou_dt)))
+    theta_dt = float(ddpg.ou_theta) * float(ddpg.ou_dt)
+    return bins * (2.0 / n_skills) * float(np.sqrt((2 * theta_dt - theta_dt**2) / float(ddpg.ou_dt)))
 
 
 class GIMMORL(IMMORL):
@@ -62,8 +62,10 @@ class GIMMORL(IMMORL):
     def ddpg_config(self):
         from omegaconf import OmegaConf
 
-        d = self.cfg.method.ddpg
-        return OmegaConf.merge(d, {"ou_sigma": ou_sigma_for_bins(float(self.cfg.method.noise_bins), len(self.line), d)})
+        ddpg = self.cfg.method.ddpg
+        return OmegaConf.merge(
+            ddpg, {"ou_sigma": ou_sigma_for_bins(float(self.cfg.method.noise_bins), len(self.line), ddpg)}
+        )
 
     def optimiser_class(self):
         critic = str(getattr(self.cfg.method.critic, "value", self.cfg.method.critic))

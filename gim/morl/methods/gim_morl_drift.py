@@ -29,6 +29,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
+from gim.envs.wrappers import scalarise
 from gim.morl.drift import Alarm, DriftMonitor, EpisodeSummary
 from gim.morl.methods.gim_morl import GIMMORL
 from gim.morl.rfpb import region_name
@@ -72,8 +73,8 @@ class DriftAwareGIMMORL(GIMMORL):
 
     name = "gim_morl_drift"
 
-    def __init__(self, cfg, env, seed, library=None) -> None:
-        super().__init__(cfg, env, seed, library)
+    def __init__(self, cfg, env, seed, library=None, device=None) -> None:
+        super().__init__(cfg, env, seed, library, device)
         self.drift_cfg = cfg.method.drift
         self.region_of_name = {region_name(g): g for g in self.store.order}
         self.monitor = DriftMonitor(self.drift_cfg, tuple(self.region_of_name))
@@ -91,7 +92,7 @@ class DriftAwareGIMMORL(GIMMORL):
         records = super()._learn(episodes, seed)
         summaries = self.obs_stream.pop()
         region = region_name(self.store.region_of(self.last_preference))
-        values = [float(np.dot(self.last_preference, r.vector_return)) for r in records]
+        values = [scalarise(r.vector_return, self.last_preference) for r in records]
         for k, (rec, feats) in enumerate(zip(records, summaries, strict=True)):
             self.history.append({"episode": rec.episode, "region": region, "return": values[k], "obs": feats})
             alarms = self.monitor.observe_observations(feats, rec.episode)

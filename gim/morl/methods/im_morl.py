@@ -26,9 +26,9 @@ from gim.ddpg import (
     learn_episodes,
     make_ddpg,
     prepare_replay,
-    resolve_device,
 )
-from gim.envs.wrappers import LinearScalarisation
+from gim.envs.wrappers import LinearScalarisation, scalarise
+from gim.morl.coverage_set import CoverageMember
 from gim.morl.explorer import PreferenceExplorer
 from gim.morl.methods.base import EpisodeRecord, Method, fresh_policy, play
 from gim.morl.replay import RelabellingReplayBuffer
@@ -46,8 +46,8 @@ class IMMORL(Method):
 
     name = "im_morl"
 
-    def __init__(self, cfg, env, seed, library=None) -> None:
-        super().__init__(cfg, env, seed, library)
+    def __init__(self, cfg, env, seed, library=None, device=None) -> None:
+        super().__init__(cfg, env, seed, library, device)
         m = cfg.method
         step = float(cfg.protocol.preference_step)
         self.explorer = PreferenceExplorer(stream_seed(self.seed, 21), GimeParams(**dict(m.explorer)), step=step)
@@ -77,20 +77,22 @@ class IMMORL(Method):
             extra = dict(
                 extra,
                 replay_buffer_class=RelabellingReplayBuffer,
-                replay_buffer_kwargs={"n_objectives": self.n_objectives, "info_key": self.reward_key},
+                replay_buffer_kwargs={
+                    "n_objectives": self.n_objectives,
+                    "info_key": self.reward_key,
+                    "weights": self.env,  # the preference's one owner: the buffer reads it from the env
+                },
             )
-        device = resolve_device(self.cfg.compute)
         lean = bool(self.cfg.compute.lean_update)
-        return make_ddpg(cls, self.env, self.ddpg_config(), stream_seed(self.seed, 22), device, lean, **extra)
+        return make_ddpg(cls, self.env, self.ddpg_config(), stream_seed(self.seed, 22), self.device, lean, **extra)
 
     def ddpg_config(self):
         """The optimiser's hyper-parameters (``method.ddpg``)."""
         return self.cfg.method.ddpg
 
     def set_preference(self, preference: np.ndarray) -> None:
+        """The preference served from now on (the learner's reward and the relabelling buffer read it)."""
         self.env.preference = np.asarray(preference, dtype=np.float64)
-        if self.relabel:
-            self.model.replay_buffer.preference = self.env.preference
 
     # -- Algorithm 1 + 2 per block -----------------------------------------
     def _fresh_policy(self, seed: int) -> None:
@@ -118,7 +120,7 @@ class IMMORL(Method):
         self.recorder.pop()
         learn_episodes(self.model, episodes)
         records = self.recorder.pop()
-        scal = [float(np.dot(self.last_preference, r.vector_return)) for r in records]
+        scal = [scalarise(r.vector_return, self.last_preference) for r in records]
         self.current.returns = (self.current.returns + scal)[-self.window :]
         return records
 
@@ -126,7 +128,7 @@ class IMMORL(Method):
         arm, pref = self.explorer.choose_preference()
         self._switch(pref, stream_seed(self.seed, TRAIN, block, 1))
         records = self._learn(int(episodes), stream_seed(self.seed, TRAIN, block, 2))
-        scal = [float(np.dot(pref, r.vector_return)) for r in records]
+        scal = [scalarise(r.vector_return, pref) for r in records]
         info = self.explorer.observe(arm, scal)
         self.log.append({"phase": "train", "block": block, "w1": float(pref[0]), **info})
         return pref, records
@@ -143,7 +145,7 @@ class IMMORL(Method):
             [stream_seed(self.seed, TEST, block, 3, e) for e in range(episodes)],
         )
         records = self.recorder.pop()
-        scal = [float(np.dot(self.last_preference, r.vector_return)) for r in records]
+        scal = [scalarise(r.vector_return, self.last_preference) for r in records]
         self.current.returns = (self.current.returns + scal)[-self.window :]
         return records
 
@@ -186,16 +188,20 @@ class IMMORL(Method):
         self.log = meta["log"]
         if self.relabel:
             self.model.replay_buffer.load_arrays(folder / "replay.npz")
-            if self.last_preference is not None:
-                self.model.replay_buffer.preference = self.last_preference
+        if self.last_preference is not None:
+            self.set_preference(self.last_preference)
         self.explorer.load_state_dict(load_state(folder / "explorer"))
 
-    def coverage_set(self) -> list[dict[str, Any]]:
-        out = []
-        for g, s in self.store.policies.items():
-            actor = {k: v for k, v in s.params.items() if k.startswith("actor.")}
-            out.append({"name": region_name(g), "params": actor, "meta": {"region": list(g), "beta": s.beta}})
-        return out
+    def coverage_set(self) -> list[CoverageMember]:
+        return [
+            CoverageMember(
+                name=region_name(g),
+                params={k: v for k, v in s.params.items() if k.startswith("actor.")},
+                region=list(g),
+                beta=s.beta,
+            )
+            for g, s in self.store.policies.items()
+        ]
 
     @classmethod
     def member_for(cls, members, preference):
@@ -204,11 +210,11 @@ class IMMORL(Method):
         holds a policy (the test phase would start afresh)."""
         preference = np.asarray(preference, dtype=np.float64)
         store = PolicyStore(len(preference))
-        owner: dict[int, dict[str, Any]] = {}
+        owner: dict[int, CoverageMember] = {}
         for m in members:
-            beta = float(m["meta"]["beta"])
-            stone = Steppingstone(dict(m.get("params") or {}), [beta] if np.isfinite(beta) else [])
-            store.policies[tuple(int(i) for i in m["meta"]["region"])] = stone
+            beta = float(m.beta)
+            stone = Steppingstone(dict(m.params or {}), [beta] if np.isfinite(beta) else [])
+            store.policies[tuple(int(i) for i in m.region)] = stone
             owner[id(stone)] = m
         chosen = bootstrap(store, preference, None, None)
         return None if chosen is None else owner[id(chosen)]

@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 from scipy.optimize import linprog
 
+from gim.morl.coverage_set import CoverageMember
 from gim.morl.methods.base import TEST_STREAM, TRAIN_STREAM, Method, best_by_value, serve_and_adapt
 
 TOL = 1e-9
@@ -182,11 +183,11 @@ class OLS(Method):
 
     name = "ols"
 
-    def __init__(self, cfg, env, seed, library=None) -> None:
+    def __init__(self, cfg, env, seed, library=None, device=None) -> None:
         from gim.morl.methods.scalar_agent import ScalarAgent
 
-        super().__init__(cfg, env, seed, library)
-        self.agent = ScalarAgent(cfg, self.recorder, seed)
+        super().__init__(cfg, env, seed, library, device)
+        self.agent = ScalarAgent(cfg, self.recorder, seed, self.device)
         self.eval_episodes = int(cfg.protocol.eval_episodes)
         self.search = CornerSearch(float(cfg.method.epsilon))
         self.reuses = 0  # members retrained after convergence so far
@@ -256,13 +257,15 @@ class OLS(Method):
         self.reuses, self.log = int(meta["reuses"]), meta["log"]
         self.agent.load_replay(folder)
 
-    def coverage_set(self) -> list[dict[str, Any]]:
+    def coverage_set(self) -> list[CoverageMember]:
         return [
-            {
-                "name": f"w1={m['weight'][0]:.3f}",
-                "params": {k: v for k, v in m["payload"].items() if k.startswith("actor.")},
-                "meta": {"region": m["weight"], "weight": m["weight"], "value": m["value"]},
-            }
+            CoverageMember(
+                name=f"w1={m['weight'][0]:.3f}",
+                params={k: v for k, v in m["payload"].items() if k.startswith("actor.")},
+                region=m["weight"],
+                weight=m["weight"],
+                value=m["value"],
+            )
             for m in self.members
         ]
 

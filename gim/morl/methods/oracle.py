@@ -88,8 +88,8 @@ class GridPlanner:
         near = self.free & (np.hypot(self.xs - goal[0], self.ys - goal[1]) <= radius)
         if not near.any():
             return np.full((self.n, self.n), np.inf)
-        d = dijkstra(self.graph, directed=False, indices=np.flatnonzero(near), min_only=True)
-        return d.reshape(self.n, self.n)
+        dist = dijkstra(self.graph, directed=False, indices=np.flatnonzero(near), min_only=True)
+        return dist.reshape(self.n, self.n)
 
     def waypoint(self, dist: np.ndarray, xy) -> np.ndarray | None:
         """The point ``LOOKAHEAD`` cells down the distance map from ``xy`` (None: no path from here)."""
@@ -179,12 +179,12 @@ class Plan:
         raise AssertionError("unreachable")
 
     def length(self, target: int, goal, radius: float) -> float:
-        grid, d = self.distance_map(target, goal, radius)
-        return grid.path_length(d, self.env.pose[:2])
+        grid, dist = self.distance_map(target, goal, radius)
+        return grid.path_length(dist, self.env.pose[:2])
 
     def act(self, target: int, goal, radius: float) -> np.ndarray:
-        grid, d = self.distance_map(target, goal, radius)
-        w = grid.waypoint(d, self.env.pose[:2])
+        grid, dist = self.distance_map(target, goal, radius)
+        w = grid.waypoint(dist, self.env.pose[:2])
         return heading_action(self.env.pose, goal if w is None else w)
 
 
@@ -261,8 +261,8 @@ class Oracle(Floor):
 
     name = "oracle"
 
-    def __init__(self, cfg, env, seed, library=None) -> None:
-        super().__init__(cfg, env, seed, library)
+    def __init__(self, cfg, env, seed, library=None, device=None) -> None:
+        super().__init__(cfg, env, seed, library, device)
         scen = str(cfg.scenario.name)
         if scen not in GOALS:
             raise UserError(f"the oracle has no planner for scenario '{scen}'; it plans for {', '.join(GOALS)}")

@@ -16,8 +16,8 @@ class RandomSkills(Floor):
     name = "random_skills"
     uses_skills = True
 
-    def __init__(self, cfg, env, seed, library=None) -> None:
-        super().__init__(cfg, env, seed, library)
+    def __init__(self, cfg, env, seed, library=None, device=None) -> None:
+        super().__init__(cfg, env, seed, library, device)
         from gim.morl.methods.gim_morl import skill_line
 
         n = self.n_objectives

@@ -10,7 +10,6 @@ from gim.ddpg import (
     learn_episodes,
     make_ddpg,
     prepare_replay,
-    resolve_device,
 )
 from gim.envs.wrappers import LinearScalarisation
 from gim.morl.methods.base import EpisodeRecord, EpisodeRecorder, estimate_split, fresh_policy, play
@@ -27,7 +26,9 @@ class ScalarAgent:
     themselves), or emptied at every block.
     """
 
-    def __init__(self, cfg, recorder: EpisodeRecorder, seed: int, model_cls=None, wrap=None, **extra) -> None:
+    def __init__(
+        self, cfg, recorder: EpisodeRecorder, seed: int, device: str, model_cls=None, wrap=None, **extra
+    ) -> None:
         self.cfg = cfg
         self.seed = int(seed)
         self.recorder = recorder
@@ -39,9 +40,8 @@ class ScalarAgent:
             extra = dict(
                 extra,
                 replay_buffer_class=RelabellingReplayBuffer,
-                replay_buffer_kwargs={"n_objectives": n, "info_key": "vector_reward"},
+                replay_buffer_kwargs={"n_objectives": n, "info_key": "vector_reward", "weights": self.env},
             )
-        device = resolve_device(cfg.compute)
         lean = bool(cfg.compute.lean_update)
         self.model = make_ddpg(cls, self.env, cfg.method.ddpg, stream_seed(self.seed, 31), device, lean, **extra)
         self.learning_starts = int(self.model.learning_starts)
@@ -55,9 +55,7 @@ class ScalarAgent:
         if params:
             m.policy.load_state_dict(params)
         m.env.seed(stream_seed(*seed_parts, 7))
-        self.env.preference = np.asarray(weight, dtype=np.float64)
-        if isinstance(m.replay_buffer, RelabellingReplayBuffer):
-            m.replay_buffer.preference = self.env.preference
+        self.env.preference = np.asarray(weight, dtype=np.float64)  # the relabelling buffer reads it from here
         self._eval_seed = stream_seed(*seed_parts, 8)
 
     def learn(self, episodes: int) -> list[EpisodeRecord]:

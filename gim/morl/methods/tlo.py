@@ -30,6 +30,7 @@ from torch import nn
 
 from gim.ddpg import ActsFromTheStart, LeanActing, no_grad_for
 from gim.ddpg_step import manual_ddpg_step, mlp_networks, soft_update, target_pairs
+from gim.morl.coverage_set import CoverageMember
 from gim.morl.methods.base import TEST_STREAM, TRAIN_STREAM, Method, best_by_value, serve_and_adapt
 from gim.morl.replay import VectorRewardReplayBuffer
 
@@ -98,24 +99,26 @@ class TLODDPG(ActsFromTheStart, LeanActing, DDPG):
         if nets is not None and lean:  # the same step written out
             for _ in range(gradient_steps):
                 self._n_updates += 1
-                d = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
-                manual_ddpg_step(self, nets, d, self._critic_grad, self._actor_grad)
+                batch = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
+                manual_ddpg_step(self, nets, batch, self._critic_grad, self._actor_grad)
             return
         pairs = target_pairs(self.policy)
         critic_params = pairs[0][0]
         for _ in range(gradient_steps):
             self._n_updates += 1
-            d = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
+            batch = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
             with th.no_grad():
-                next_q = th.cat(self.critic_target(d.next_observations, self.actor_target(d.next_observations)), dim=1)
-                target = d.rewards + (1 - d.dones) * self.gamma * next_q
-            current = th.cat(self.critic(d.observations, d.actions), dim=1)
+                next_q = th.cat(
+                    self.critic_target(batch.next_observations, self.actor_target(batch.next_observations)), dim=1
+                )
+                target = batch.rewards + (1 - batch.dones) * self.gamma * next_q
+            current = th.cat(self.critic(batch.observations, batch.actions), dim=1)
             critic_loss = F.mse_loss(current, target) * self.n_objectives
             self.critic.optimizer.zero_grad()
             critic_loss.backward()
             self.critic.optimizer.step()
             with no_grad_for(critic_params):
-                q = th.cat(self.critic(d.observations, self.actor(d.observations)), dim=1)
+                q = th.cat(self.critic(batch.observations, self.actor(batch.observations)), dim=1)
                 objective = th.clamp(q[:, self.primary], max=self.threshold) + self.c * q[:, secondary].sum(dim=1)
                 actor_loss = -objective.mean()
                 self.actor.optimizer.zero_grad()
@@ -154,10 +157,10 @@ class TLO(Method):
 
     name = "tlo"
 
-    def __init__(self, cfg, env, seed, library=None) -> None:
+    def __init__(self, cfg, env, seed, library=None, device=None) -> None:
         from gim.morl.methods.scalar_agent import ScalarAgent
 
-        super().__init__(cfg, env, seed, library)
+        super().__init__(cfg, env, seed, library, device)
         sc = cfg.scenario
         self.primary = int(sc.tlo_objective)
         self.thresholds = [float(t) for t in sc.tlo_thresholds] or [0.0]
@@ -165,6 +168,7 @@ class TLO(Method):
             cfg,
             self.recorder,
             seed,
+            self.device,
             model_cls=TLODDPG,
             n_objectives=self.n_objectives,
             primary=self.primary,
@@ -218,17 +222,15 @@ class TLO(Method):
         self.members = {int(k): {"value": v, "params": policies.get(f"t{k}", {})} for k, v in values.items()}
         self.agent.load_replay(folder)
 
-    def coverage_set(self) -> list[dict[str, Any]]:
+    def coverage_set(self) -> list[CoverageMember]:
         return [
-            {
-                "name": f"tau={self.thresholds[k]:g}",
-                "params": {n: v for n, v in m["params"].items() if n.startswith("actor.")},
-                "meta": {
-                    "region": [self.primary, self.thresholds[k]],
-                    "threshold": self.thresholds[k],
-                    "value": m["value"],
-                },
-            }
+            CoverageMember(
+                name=f"tau={self.thresholds[k]:g}",
+                params={n: v for n, v in m["params"].items() if n.startswith("actor.")},
+                region=[self.primary, self.thresholds[k]],
+                threshold=self.thresholds[k],
+                value=m["value"],
+            )
             for k, m in sorted(self.members.items())
         ]
 
