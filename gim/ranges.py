@@ -25,6 +25,8 @@ KINDS: dict[str, tuple[Any, str]] = {
     "open_fraction": (lambda v: 0 < v <= 1, "must be in (0, 1]"),
     "below_one": (lambda v: 0 <= v < 1, "must be in [0, 1)"),
     "angle": (lambda v: 0 < v < 180, "must be in (0, 180) degrees"),
+    # CAPQL's weight sampler: beyond 45 degrees of the equal weight a two-objective weight turns negative
+    "half_right_angle": (lambda v: 0 < v <= 45, "must be in (0, 45] degrees"),
     "finite": (lambda v: True, "must be finite"),
 }
 
@@ -91,7 +93,7 @@ RANGES: dict[str, str] = {
     "method.alpha": "non_negative",
     "method.gradient_updates": "count1",
     "method.num_q_nets": "count1",
-    "method.weight_angle_deg": "angle",
+    "method.weight_angle_deg": "half_right_angle",
     "method.c": "non_negative",
     "method.epsilon": "non_negative",
     "method.kappa": "non_negative",

@@ -1,6 +1,6 @@
 """CAPQL, MORL-Baselines' method, playing the project's protocol (the optional extra, ``pip install -e .[peers]``):
-refused in one line without it; with it, the protocol's episodes, one gradient step per control step from the
-100th, and a checkpoint that resumes exactly."""
+refused in one line without it; with it, the protocol's episodes, an update after every control step past the
+first 100 (SB3's counting, as every learner's), the replay rule, and a checkpoint that resumes exactly."""
 
 import json
 import subprocess
@@ -61,6 +61,12 @@ def test_capql_plays_the_protocols_episodes_and_learns_once_per_control_step(tmp
     assert all(0.29 <= e["w1"] <= 0.71 for e in log if e["phase"] == "train")
     manifest = json.loads((run / "coverage_set" / "manifest.json").read_text())
     assert [m["name"] for m in manifest["members"]] == ["conditioned policy"]
+    from gim.errors import UserError
+    from gim.morl.coverage_set import CoverageSetAgent
+
+    with pytest.raises(UserError, match="capql's coverage set is not played back here"):
+        CoverageSetAgent(run)
+    assert summary["rules"]["updates_per_control_step"] == 1.0
 
 
 @needs_extra
@@ -93,3 +99,30 @@ def test_a_capql_checkpoint_resumes_exactly(tmp_path):
     obs = np.zeros(whole.recorder.observation_space.shape, dtype=np.float32)
     w = np.array([0.3, 0.7], dtype=np.float32)
     np.testing.assert_array_equal(whole.agent.eval(obs, w), resumed.agent.eval(obs, w))
+
+
+@needs_extra
+@pytest.mark.parametrize("relabel", [True, False])
+def test_capql_updates_as_every_learner_does_under_the_replay_rule(tmp_path, relabel):
+    """An update after each control step past the block's warm-up: ``learning_starts`` steps, or none once the
+    kept memory holds ``learning_starts`` transitions; with ``relabel_replay=false`` the memory is emptied and the
+    warm-up played again at every block (:func:`gim.ddpg.prepare_replay`)."""
+    from gim.envs import make_env
+    from gim.morl.methods.capql import CAPQL
+
+    cfg = _cfg(tmp_path, "method.learning_starts=30", "method.batch_size=16", f"protocol.relabel_replay={relabel}")
+    m = CAPQL(cfg, make_env(cfg), 0)
+    calls = []
+    update = m.agent.update
+    m.agent.update = lambda: (calls.append(1), update())
+    expected, held = 0, 0
+    for b in range(4):
+        before = len(calls)
+        _, records = m.train_block(b, 1)
+        steps = sum(r.length for r in records)
+        warm = 0 if relabel and held >= 30 else 30
+        held = held + steps if relabel else steps
+        assert len(calls) - before == max(0, steps - warm)
+        assert len(m.agent.replay_buffer) == held
+        expected += max(0, steps - warm)
+    assert len(calls) == expected > 0

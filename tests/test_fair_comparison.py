@@ -152,7 +152,7 @@ def test_one_rule_for_all_names_every_rule_that_differs_from_the_paper():
     lines = rule_differences([default, default])
     assert len(lines) == 4 and lines[0].startswith("every learner keeps its replay buffer")
     # every learner, HDDPG included, makes one gradient step per control step
-    for m in ("gim_morl", "im_morl", "ols", "tlo", "gim_morl_drift"):
+    for m in ("gim_morl", "im_morl", "ols", "tlo", "gim_morl_drift", "capql"):
         assert updates_per_control_step(compose([f"method={m}", "budget=default"])) == 1.0
     # a run recorded under the first rules is named as such, with what it differed in
     old = {"relabel_replay": True, "atomic_train_freq": 5, "test_learning": True, "nonstationary_every": 6}

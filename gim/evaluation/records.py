@@ -251,8 +251,8 @@ def morl_frame(records: Records) -> pd.DataFrame:
 
 def add_hypervolume(df: pd.DataFrame, references: dict[str, list[float]]) -> pd.DataFrame:
     """Normalised hypervolume per run, against the union of the paper's methods' and the floors' points per
-    scenario and group (an extension's and the ceiling's runs are measured on that same scale and never change
-    it)."""
+    scenario and group (an extension's, a reference method's and the ceiling's runs are measured on that same
+    scale and never change it)."""
     from gim.morl.methods import registry
 
     df = df.copy()

@@ -177,7 +177,7 @@ def phase2_section(records, df, shown, references, want, runs, figs, missing) ->
     df = add_hypervolume(df, references)
     floors = [f for f in registered("floor") if f in set(df.method)]
     ceilings = [c for c in registered("ceiling") if c in set(df.method)]
-    references = [r for r in registered("reference") if r in set(df.method)]  # in rows of their own, no claim
+    reference_methods = [r for r in registered("reference") if r in set(df.method)]  # rows of their own, no claim
     stats: dict = {}
     for group in GROUPS:
         for scen in report_scenarios(df):
@@ -192,11 +192,10 @@ def phase2_section(records, df, shown, references, want, runs, figs, missing) ->
     dropped: list[str] = []
     for group in GROUPS:
         md += group_figures(records, df, group, shown, floors, figs)
-        rows = [*shown, *[f for f in [*references, *floors, *ceilings] if f not in shown]]
+        rows = [*shown, *[f for f in [*reference_methods, *floors, *ceilings] if f not in shown]]
         md += scenario_table(df, group, rows, stats, dropped)
-        md += ceiling_table(
-            df, group, [*shown, *[f for f in [*references, *floors] if f not in shown]], floors, ceilings
-        )
+        beside = [f for f in [*reference_methods, *floors] if f not in shown]
+        md += ceiling_table(df, group, [*shown, *beside], floors, ceilings)
     from gim.evaluation.clips import scenario_clips
 
     ours = set(df[df.method == OURS].scenario)

@@ -71,6 +71,10 @@ class CoverageSetAgent:
         self.run = load_run(folder, **overrides)
         cfg = self.run.cfg
         self.method = method_class(cfg.method.name)
+        if not self.method.plays_back:
+            raise UserError(
+                f"{self.run.folder}: {cfg.method.name}'s coverage set is not played back here (not SB3 actors)"
+            )
         if not self.method.learns or not self.run.members:
             raise UserError(f"{self.run.folder}: {cfg.method.name} kept no policies to evaluate")
         self.gamma = float(cfg.method.ddpg.gamma)

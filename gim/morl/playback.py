@@ -181,6 +181,8 @@ def show_run(
 
     cfg = run.cfg
     cls = method_class(cfg.method.name)
+    if not cls.plays_back:
+        raise UserError(f"{run.folder}: {cfg.method.name}'s coverage set is not played back here (not SB3 actors)")
     member = cls.member_for(run.members, preference)
     if member is None:
         if not cls.learns:

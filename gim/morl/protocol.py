@@ -90,7 +90,7 @@ def _run_protocol(cfg: DictConfig, validated, device: str, progress: bool) -> di
         env.close()
         print(f"{out}: already finished", file=sys.stderr)
         return json.loads((out / "summary.json").read_text())
-    method = cls(cfg, env, int(cfg.seed), library, device)
+    method = cls(cfg, env, int(cfg.seed), library, device=device)
     prefs = preference_schedule(cfg, method.n_objectives)
     sizes = train_block_sizes(cfg)
     n_train = len(sizes)

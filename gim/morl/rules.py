@@ -68,10 +68,11 @@ TEST_LEARNING = {
 
 
 def updates_per_control_step(cfg) -> float:
-    """Gradient steps per control step of the run's learner (HDDPG: per decision of ``skill_steps`` steps)."""
+    """Gradient steps per control step of the run's learner (HDDPG: per decision of ``skill_steps`` steps; CAPQL:
+    ``gradient_updates`` per control step; 0 for a method without a learner)."""
     ddpg = cfg.method.get("ddpg")
     if ddpg is None:
-        return 0.0
+        return float(cfg.method.get("gradient_updates", 0) or 0)
     steps_per_action = int(cfg.method.get("skill_steps", 1) or 1)
     return float(int(ddpg.gradient_steps)) / (int(ddpg.train_freq) * steps_per_action)
 

@@ -128,6 +128,9 @@ class Method(ABC):
     #: the importable packages it needs beyond the project's own (an optional extra), checked before a run starts
     requires: tuple[str, ...] = ()
     install: str = ""  # how to get them (said in the error when one is missing)
+    #: whether ``gim morl show`` and :class:`~gim.morl.coverage_set.CoverageSetAgent` can play its members
+    #: (SB3 actors under ``actor.``)
+    plays_back: bool = True
     learns: bool = True
     #: what a coverage-set member's name means, said beside it in a clip's title (e.g. RFPB's region)
     member_legend: str = ""

@@ -6,14 +6,16 @@ step, wandb.  To play the same protocol as every method here, this method uses o
 public, and drives the loop itself:
 
 - the agent (``CAPQL(env, ..., log=False)``): its networks, optimisers and ``update()`` (SAC over
-  preference-conditioned critics; ``gradient_updates`` gradient steps per call), called once per control step
-  from the ``learning_starts``-th on, as every learner here learns;
+  preference-conditioned critics; ``gradient_updates`` gradient steps per call), called after every control
+  step past the first ``learning_starts`` and kept or emptied across blocks by ``protocol.relabel_replay``,
+  counted as SB3 counts them for every other learner here (:func:`gim.ddpg.prepare_replay`);
 - ``WeightSamplerAngle`` with ``CAPQL.train``'s angle (22.5 degrees around the equal weight): a new weight at
   every control step, as ``CAPQL.train`` draws it;
 - ``ReplayMemory.push`` with each transition's weight and vector reward (``terminated`` as its done, as
   ``CAPQL.train`` stores it);
-- the action: uniform random before ``learning_starts`` control steps, then ``policy.get_action(obs, w)``
-  (the policy's mean, as ``CAPQL.train`` acts);
+- the action: uniform random during the warm-up steps, then ``policy.get_action(obs, w)`` (the policy's mean,
+  as ``CAPQL.train`` acts: CAPQL explores through the weights it draws, not with action noise, so its test
+  episodes, learning or not, carry no exploration noise while the DDPG learners' learning test episodes do);
 - ``eval(obs, w)``: the deterministic action for a test preference.
 
 The protocol's :class:`~gim.morl.methods.base.EpisodeRecorder` seeds every episode and drives the layout
@@ -60,6 +62,7 @@ class CAPQL(Method):
     preference by its own policy."""
 
     name = "capql"
+    plays_back = False  # its member is a preference-conditioned policy, not an SB3 actor
     requires = ("morl_baselines",)
     install = "pip install -e '.[peers]' (MORL-Baselines, the optional extra)"
 
@@ -100,12 +103,31 @@ class CAPQL(Method):
         torch.manual_seed(s)
         return np.random.default_rng(s)
 
+    def _begin_block(self, learning: bool) -> None:
+        """The protocol's replay rule, as :func:`gim.ddpg.prepare_replay` sets it for every learner: the memory
+        kept across blocks (``protocol.relabel_replay``: CAPQL's transitions carry their own weight, so nothing
+        is relabelled) with updates from the block's first step once it holds ``learning_starts``
+        transitions, or emptied at every block (Algorithm 2's initialisation) with ``learning_starts`` warm-up
+        steps again."""
+        memory, starts = self.agent.replay_buffer, int(self.agent.learning_starts)
+        if not learning:
+            self.starts = 0
+        elif bool(self.cfg.protocol.relabel_replay):
+            self.starts = 0 if len(memory) >= starts else starts
+        else:
+            memory.buffer, memory.position = [], 0
+            self.starts = starts
+        self.steps = 0  # control steps of this block (SB3's num_timesteps within one learn())
+
     def _episodes(self, episodes: int, rng: np.random.Generator, fixed: np.ndarray | None, learning: bool):
-        """``episodes`` protocol episodes; the weight drawn per step (or ``fixed``); learning when asked.
-        Returns the records and the weights used."""
+        """``episodes`` protocol episodes; the weight drawn per step (or ``fixed``); learning when asked, by SB3's
+        counting for every learner here: a uniform random action while fewer than ``starts`` steps of the block
+        are played, an update after each step once more than ``starts`` are.  Returns the records and the
+        weights used."""
         import torch
 
         agent = self.agent
+        self._begin_block(learning)
         drawn = []
         self.recorder.pop()
         for _ in range(int(episodes)):
@@ -119,9 +141,7 @@ class CAPQL(Method):
                     w = fixed.astype(np.float32)
                     agent_w = torch.as_tensor(w, device=agent.device)
                 drawn.append(w)
-                if learning:
-                    agent.global_step += 1
-                if learning and agent.global_step < agent.learning_starts:
+                if learning and self.steps < self.starts:
                     action = rng.uniform(self.low, self.high).astype(np.float32)
                 else:
                     with torch.no_grad():
@@ -129,8 +149,11 @@ class CAPQL(Method):
                         action = agent.policy.get_action(t_obs, agent_w).cpu().numpy()
                 next_obs, vector_reward, terminated, truncated, _ = self.recorder.step(action)
                 if learning:
+                    agent.global_step += 1
+                    self.steps += 1
                     agent.replay_buffer.push(obs, action, w, vector_reward, next_obs, terminated)
-                    if agent.global_step >= agent.learning_starts and len(agent.replay_buffer) >= agent.batch_size:
+                    # CAPQL's memory samples without replacement: an update needs a full mini-batch in it
+                    if self.steps > self.starts and len(agent.replay_buffer) >= agent.batch_size:
                         agent.update()
                 obs, done = next_obs, terminated or truncated
         return self.recorder.pop(), np.asarray(drawn, dtype=np.float64)
