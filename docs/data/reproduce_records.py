@@ -93,12 +93,28 @@ def _times(runs: Path) -> list[dict]:
     return out
 
 
+#: the phase-2 methods that read a seed's GIME library
+READS_LIBRARY = ("gim_morl", "random_skills")
+
+
+def library_runs_done(runs: Path, seed: str) -> bool:
+    """Whether every phase-2 run that reads GIME library ``seed`` (GIM-MORL and the random-skills floor, every
+    scenario and group) has finished in ``runs``."""
+    done = [f.parent.parent.name for f in runs.glob(f"morl/*/*/*/{seed}/summary.json")]
+    return all(done.count(m) == 6 for m in READS_LIBRARY)
+
+
 def pack(runs: str, dest: str) -> None:
+    """``runs``' finished records into ``dest``.  A GIME library, and the runs that read it, are packed only
+    once all of those runs have finished on this machine: otherwise the next machine trains that seed's library
+    again (phase 1 differs between CPUs) and redoes its runs with it."""
     src, out = Path(runs), Path(dest)
     n1 = n2 = 0
     for f in sorted(src.glob("skills/*/seed*/metrics.json")):
         d = f.parent
         rel = d.relative_to(src)
+        if d.parent.name == "gime" and not library_runs_done(src, d.name):
+            continue
         n1 += sum(_copy_new(d / name, out / rel / name) for name in PHASE1)
         weights = d / "library" / "skills.safetensors"
         if weights.is_file() and not (out / rel / "library.sha256").exists():
@@ -109,6 +125,8 @@ def pack(runs: str, dest: str) -> None:
         rel = d.relative_to(src)
         if (out / rel / "summary.json").exists():
             continue
+        if d.parent.name in READS_LIBRARY and not library_runs_done(src, d.name):
+            continue
         n2 += 1
         for name in PHASE2:
             _copy_new(d / name, out / rel / name)
@@ -118,7 +136,13 @@ def pack(runs: str, dest: str) -> None:
         with table.open() as fh:
             have = {row["run_id"]: row for row in csv.DictReader(fh)}
     for row in _times(src):
-        have.setdefault(row["run_id"], row)
+        if row["kind"] == "skills":
+            packed = out / "skills" / row["sampler"] / f"seed{row['seed']}" / "metrics.json"
+        else:
+            run = out / "morl" / row["scenario"] / row["group"] / row["method"] / f"seed{row['seed']}"
+            packed = run / "summary.json"
+        if packed.is_file():  # the times of the runs whose records are packed, and only theirs
+            have.setdefault(row["run_id"], row)
     out.mkdir(parents=True, exist_ok=True)
     with table.open("w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=FIELDS)
