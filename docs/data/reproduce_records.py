@@ -7,8 +7,9 @@ A record is what the report and the resume read, and nothing else:
 - phase 1: ``skills/<sampler>/seed<k>/metrics.json`` and ``cycles.csv``, the library's ``check.json`` and
   ``manifest.json``, and ``library.sha256`` (the weights' hash, to tell whether phase 1 run again on another
   machine gave the same library);
-- phase 2: ``morl/<scenario>/<group>/<method>/seed<k>/summary.json``, ``episodes.csv`` and
-  ``checkpoint/state.json`` (its ``config_hash`` is what makes the resume skip a finished run);
+- phase 2: ``morl/<scenario>/<group>/<method>/seed<k>/summary.json``, ``episodes.csv``, ``skill_choices.json``
+  (GIM-MORL), ``config.yaml``, and ``checkpoint/state.json`` cut to its counters and ``config_hash`` (what makes
+  the resume skip a finished run; the policies and replay buffers stay behind);
 - ``times.csv``: each finished MLflow run's start and end (the core-hours), its commit and the machine it ran
   on.
 
@@ -20,13 +21,18 @@ from __future__ import annotations
 
 import csv
 import hashlib
+import json
 import shutil
 import socket
 import sys
 from pathlib import Path
 
 PHASE1 = ("metrics.json", "cycles.csv", "library/check.json", "library/manifest.json")
-PHASE2 = ("summary.json", "episodes.csv", "checkpoint/state.json")
+PHASE2 = ("summary.json", "episodes.csv", "skill_choices.json", "config.yaml")
+#: a finished run's checkpoint state, less its rows (in episodes.csv) and its checkpoint folder (not carried): what
+#: the resume reads to skip a finished run
+MARKER_KEYS = ("blocks_done", "protocol_episode", "bookkeeping_episodes", "mlflow_run_id", "config_hash")
+MARKER = "checkpoint/state.json"
 TIMES = "times.csv"
 FIELDS = ("run_id", "kind", "scenario", "group", "method", "sampler", "seed", "start_ms", "end_ms", "commit", "machine")
 
@@ -130,6 +136,10 @@ def pack(runs: str, dest: str) -> None:
         n2 += 1
         for name in PHASE2:
             _copy_new(d / name, out / rel / name)
+        state = json.loads((d / MARKER).read_text())
+        (out / rel / MARKER).parent.mkdir(parents=True, exist_ok=True)
+        marker = {k: state[k] for k in MARKER_KEYS if k in state}
+        (out / rel / MARKER).write_text(json.dumps({**marker, "records_only": True}, indent=1) + "\n")
     table = out / TIMES
     have = {}
     if table.is_file():
@@ -159,7 +169,7 @@ def unpack(dest: str, runs: str, phase1: bool = False) -> None:
     n = 0
     for f in sorted(src.glob("morl/*/*/*/seed*/summary.json")):
         rel = f.parent.relative_to(src)
-        n += sum(_copy_new(f.parent / name, out / rel / name) for name in PHASE2)
+        n += sum(_copy_new(f.parent / name, out / rel / name) for name in (*PHASE2, MARKER))
     m = 0
     if phase1:
         for f in sorted(src.glob("skills/*/seed*/metrics.json")):
