@@ -65,16 +65,13 @@ class CoverageSetAgent:
 
     def __init__(self, folder: str | Path, **overrides: str) -> None:
         from gim.morl.methods import method_class
-        from gim.morl.playback import load_run, run_skill_line
+        from gim.morl.playback import check_plays_back, load_run, run_skill_line
         from gim.morl.preflight import resolve_library
 
         self.run = load_run(folder, **overrides)
         cfg = self.run.cfg
         self.method = method_class(cfg.method.name)
-        if not self.method.plays_back:
-            raise UserError(
-                f"{self.run.folder}: {cfg.method.name}'s coverage set is not played back here (not SB3 actors)"
-            )
+        check_plays_back(self.run, self.method)
         if not self.method.learns or not self.run.members:
             raise UserError(f"{self.run.folder}: {cfg.method.name} kept no policies to evaluate")
         self.gamma = float(cfg.method.ddpg.gamma)

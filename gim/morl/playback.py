@@ -81,6 +81,12 @@ def load_run(folder: str | Path, **overrides: str) -> FinishedRun:
     return FinishedRun(folder, cfg, members, summary)
 
 
+def check_plays_back(run: FinishedRun, cls) -> None:
+    """UserError (one line) for a method whose members are not SB3 actors (CAPQL's conditioned policy)."""
+    if not cls.plays_back:
+        raise UserError(f"{run.folder}: {run.cfg.method.name}'s coverage set is not played back here (not SB3 actors)")
+
+
 def parse_weights(text: str) -> np.ndarray:
     """``0.3,0.7`` as an array of weights (UserError, one line, for anything else); checked against a scenario by
     :func:`gim.morl.preflight.check_preference`."""
@@ -181,8 +187,7 @@ def show_run(
 
     cfg = run.cfg
     cls = method_class(cfg.method.name)
-    if not cls.plays_back:
-        raise UserError(f"{run.folder}: {cfg.method.name}'s coverage set is not played back here (not SB3 actors)")
+    check_plays_back(run, cls)
     member = cls.member_for(run.members, preference)
     if member is None:
         if not cls.learns:
