@@ -291,12 +291,18 @@ class DriftStreams(str, Enum):
     returns = "returns"  # the served policy's scalarised returns per preference region only
 
 
+class DriftReturnScale(str, Enum):
+    range = "range"  # a return scaled by the running range of every return seen
+    preference = "preference"  # standardised against the earlier returns at the same preference (gim.morl.drift)
+
+
 @dataclass
 class DriftConfig:
     """The drift detector of drift-aware GIM-MORL (``gim.morl.drift``), one per stream."""
 
     detector: DriftDetector = DriftDetector.adwin
     streams: DriftStreams = DriftStreams.both
+    return_scale: DriftReturnScale = DriftReturnScale.range  # how a return is brought into [0, 1]
     # ADWIN's confidence (river's default 0.002 found a 6-sd drop of a unit-range stream after a median 64 episodes
     # and missed 16 of 50; 0.05: a median 34, at most 69, 1 missed, and no false alarm in 20,000 steady episodes)
     adwin_delta: float = 0.05

@@ -116,6 +116,7 @@ def test_a_smoke_non_stationary_run_records_its_streams_and_alarms(tmp_path, mon
             f"runs_dir={tmp_path}",
             f"skills={smoke_library}",
             "env.nonstationary.every_episodes=8",
+            "method.drift.return_scale=preference",
         ]
     )
     run_protocol(cfg, progress=False)
@@ -124,6 +125,21 @@ def test_a_smoke_non_stationary_run_records_its_streams_and_alarms(tmp_path, mon
     episodes = pd.read_csv(run / "episodes.csv")
     assert drift["detector"] == "adwin" and [r["episode"] for r in drift["returns"]] == episodes.episode.tolist()
     assert all(set(a) >= {"episode", "stream", "statistic", "before", "regions"} for a in drift["alarms"])
+    served = episodes[["w1", "w2"]].to_numpy()
+    assert [r["preference"] for r in drift["returns"]] == served.tolist()  # each return's preference, in order
+    # a resumed run rebuilds its detectors from the checkpoint: the same returns remembered at each preference
+    from gim.envs import make_env
+    from gim.morl.methods.gim_morl_drift import DriftAwareGIMMORL
+    from gim.skills.library import SkillLibrary
+
+    state = json.loads((run / "checkpoint" / "state.json").read_text())
+    m = DriftAwareGIMMORL(cfg, make_env(cfg), 0, SkillLibrary.load(smoke_library))
+    m.load(run / "checkpoint" / state["method_dir"])
+    by_pref: dict = {}
+    for r in drift["returns"]:
+        by_pref.setdefault(tuple(r["preference"]), []).append(r["return"])
+    assert m.monitor.at_preference == by_pref
+    m.close()
 
 
 def test_detector_none_is_the_papers_gim_morl(tmp_path, monkeypatch, smoke_library):
@@ -223,3 +239,51 @@ def test_the_page_hinkley_level_kept_beside_it_is_rivers_own_running_mean():
     for x in stream[:50]:
         adwin.update(float(x))
     assert adwin.get() == adwin.detector.estimation
+
+
+def test_a_standardised_return_against_a_hand_computed_case():
+    from gim.morl.drift import standardised_return
+
+    # earlier -10, -12: mean -11, sd sqrt(2); -14 is z = -3 / sqrt(2) = -2.1213, Phi(z) = 0.016947
+    assert standardised_return(-14.0, [-10.0, -12.0], 0.0) == pytest.approx(0.016947426762)
+    assert standardised_return(-14.0, [-10.0, -12.0], 2.0) == pytest.approx(0.066807201269)  # z = -3 / 2 = -1.5
+    assert standardised_return(-11.0, [-10.0, -12.0], 0.0) == 0.5
+    assert standardised_return(-14.0, [-10.0], 0.0) is None  # one earlier return has no spread
+
+
+def _mixed_region(seed, n, drop_at=None):
+    """One region served at two preferences in turn, 4 episodes each, whose returns differ by 100 (N(-20, 5) and
+    N(-120, 5)); from ``drop_at`` both drop by 30 (6 of their standard deviations, 0.3 of the stream's range)."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for i in range(n):
+        low = (i // 4) % 2 == 0
+        mu = (-20.0 if low else -120.0) - (30.0 if drop_at is not None and i >= drop_at else 0.0)
+        out.append(((0.2, 0.8) if low else (0.9, 0.1), float(rng.normal(mu, 5))))
+    return out
+
+
+@pytest.mark.parametrize("scale, found", [("range", 0), ("preference", 20)])
+def test_a_drop_hidden_by_a_regions_mix_of_preferences_is_found_once_returns_are_standardised_per_preference(
+    scale, found
+):
+    """Measured on 20 seeded streams (ADWIN, delta 0.05): scaled by the running range, the mixture hides the drop
+    (found in none); standardised per preference, ADWIN found it in all 20, 17-23 episodes after it.  Neither raised
+    an alarm on the same streams without the drop (300 episodes) or before it."""
+    cfg = compose(["method=gim_morl_drift", f"method.drift.return_scale={scale}"]).method.drift
+    hits = 0
+    for seed in range(20):
+        steady = DriftMonitor(cfg, ("r",))
+        assert [
+            a for i, (p, v) in enumerate(_mixed_region(seed, 300)) for a in steady.observe_return("r", v, i, p)
+        ] == []
+        m = DriftMonitor(cfg, ("r",))
+        alarms = [
+            a.episode for i, (p, v) in enumerate(_mixed_region(seed, 300, 150)) for a in m.observe_return("r", v, i, p)
+        ]
+        assert all(a >= 150 for a in alarms)
+        hits += bool(alarms) and alarms[0] - 150 <= 25
+    assert hits == found
+    if scale == "preference":
+        with pytest.raises(ValueError, match="needs the preference"):
+            DriftMonitor(cfg, ("r",)).observe_return("r", -1.0, 0)

@@ -16,7 +16,10 @@ in [0, 1] when it reaches a detector (ADWIN's cut bound assumes values in a
 unit range: a stream of raw returns, of scale 100, would alarm on noise):
 the observation features are shares and normalised readings, the returns
 are scaled by the running range of all returns seen so far (as the
-preference explorer scales them).  A return stream
+preference explorer scales them) or, with ``drift.return_scale=preference``,
+standardised against the earlier returns at the same preference
+(:func:`standardised_return`), so that a region's stream no longer jumps when
+the block's preference changes.  A return stream
 raises an alarm only on a *drop* of its mean (a policy that gets better is
 learning, not drifting); an observation stream on any change.
 :class:`DriftMonitor` is pure bookkeeping: what an alarm does to GIM-MORL is
@@ -25,10 +28,29 @@ in :mod:`gim.morl.methods.gim_morl_drift`.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+
+#: earlier returns at a preference needed before its returns are standardised (a mean and a spread)
+MIN_PREFERENCE_HISTORY = 2
+#: the smallest spread a standardised return divides by, as a share of the running range of every return
+SPREAD_FLOOR = 0.05
+
+
+def standardised_return(value: float, earlier: list[float], floor: float) -> float | None:
+    """A return against the earlier returns at the same preference, in [0, 1]: the normal CDF of its z-score
+    ``(value - mean) / max(sd, floor)`` (``sd`` with one degree of freedom); None while fewer than
+    ``MIN_PREFERENCE_HISTORY`` earlier returns are known.  0.5 is the preference's usual return, near 0 a
+    return far below it."""
+    if len(earlier) < MIN_PREFERENCE_HISTORY:
+        return None
+    x = np.asarray(earlier, dtype=float)
+    spread = max(float(np.std(x, ddof=1)), float(floor), 1e-12)
+    z = (float(value) - float(np.mean(x))) / spread
+    return 0.5 * (1.0 + math.erf(z / math.sqrt(2.0)))
 
 
 def detector_kind(cfg: Any) -> str:
@@ -158,6 +180,9 @@ class DriftMonitor:
         self.detectors: dict[str, StreamLevel] = {}  # per stream: its detector and its level
         self.alarms: list[Alarm] = []
         self.lo, self.hi = np.inf, -np.inf  # the running range of the returns
+        scale = getattr(cfg, "return_scale", "range")
+        self.return_scale = str(getattr(scale, "value", scale))
+        self.at_preference: dict[tuple[float, ...], list[float]] = {}  # per preference: its returns so far
 
     def scaled_return(self, value: float) -> float:
         """A return in [0, 1] of the running range of every return seen (0.5 while the range is empty)."""
@@ -193,10 +218,30 @@ class DriftMonitor:
         out = [self._feed(f"obs:{k}", float(np.clip(v, 0.0, 1.0)), episode, self.regions, False) for k, v in items]
         return [a for a in out if a is not None]
 
-    def observe_return(self, region: str, value: float, episode: int) -> list[Alarm]:
+    def preference_scaled_return(self, value: float, preference) -> float | None:
+        """:func:`standardised_return` against the earlier returns at ``preference`` (then remembered); the
+        spread's floor is ``SPREAD_FLOOR`` of the running range of every return seen."""
+        earlier = self.at_preference.setdefault(tuple(round(float(p), 6) for p in preference), [])
+        self.scaled_return(value)  # the running range, for the floor
+        floor = SPREAD_FLOOR * (self.hi - self.lo) if self.hi > self.lo else 0.0
+        out = standardised_return(value, earlier, floor)
+        earlier.append(float(value))
+        return out
+
+    def observe_return(self, region: str, value: float, episode: int, preference=None) -> list[Alarm]:
+        """Feed the served policy's return of one episode to its region's stream (``preference``, the one served,
+        is needed with ``return_scale=preference``; nothing is fed until it has enough earlier returns)."""
         if self.streams not in ("both", "returns"):
             return []
-        a = self._feed(f"return:{region}", self.scaled_return(float(value)), episode, (region,), True)
+        if self.return_scale == "preference":
+            if preference is None:
+                raise ValueError("return_scale=preference needs the preference each return was served at")
+            x = self.preference_scaled_return(float(value), preference)
+            if x is None:
+                return []
+        else:
+            x = self.scaled_return(float(value))
+        a = self._feed(f"return:{region}", x, episode, (region,), True)
         return [] if a is None else [a]
 
     def reset_stream(self, stream: str) -> None:

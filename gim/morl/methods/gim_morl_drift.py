@@ -93,10 +93,13 @@ class DriftAwareGIMMORL(GIMMORL):
         summaries = self.obs_stream.pop()
         region = region_name(self.store.region_of(self.last_preference))
         values = [scalarise(r.vector_return, self.last_preference) for r in records]
+        preference = [float(p) for p in self.last_preference]
         for k, (rec, feats) in enumerate(zip(records, summaries, strict=True)):
-            self.history.append({"episode": rec.episode, "region": region, "return": values[k], "obs": feats})
+            self.history.append(
+                {"episode": rec.episode, "region": region, "preference": preference, "return": values[k], "obs": feats}
+            )
             alarms = self.monitor.observe_observations(feats, rec.episode)
-            alarms += self.monitor.observe_return(region, values[k], rec.episode)
+            alarms += self.monitor.observe_return(region, values[k], rec.episode, preference)
             for a in alarms:
                 self._act(a, post_alarm=values[k:])
         return records
@@ -159,7 +162,7 @@ class DriftAwareGIMMORL(GIMMORL):
         self.monitor = DriftMonitor(self.drift_cfg, tuple(self.region_of_name))
         for h in self.history:
             self.monitor.observe_observations(h["obs"], h["episode"])
-            self.monitor.observe_return(h["region"], h["return"], h["episode"])
+            self.monitor.observe_return(h["region"], h["return"], h["episode"], h["preference"])
 
     def write_records(self, folder) -> None:
         detector = getattr(self.drift_cfg.detector, "value", self.drift_cfg.detector)
@@ -168,6 +171,6 @@ class DriftAwareGIMMORL(GIMMORL):
             "detector": str(detector),
             "alarms": alarms,
             "events": self.events,
-            "returns": [{k: h[k] for k in ("episode", "region", "return")} for h in self.history],
+            "returns": [{k: h[k] for k in ("episode", "region", "preference", "return")} for h in self.history],
         }
         (Path(folder) / "drift.json").write_text(json.dumps(out, indent=1))
