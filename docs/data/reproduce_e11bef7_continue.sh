@@ -7,7 +7,7 @@
 #      its library (the random sampler's records and the finished seeds' are restored, so phase 1 skips them);
 #   2. those seeds' GIM-MORL and random-skills runs, seed by seed, on the library just trained;
 #   3. the methods that read no library (finished runs are skipped).
-# Then pack again: python docs/data/reproduce_records.py pack runs/reproduce-e11bef7 docs/data/reproduce-e11bef7
+# `bash reproduce_e11bef7_continue.sh libraries` stops after part 2.  Then pack again: python docs/data/reproduce_records.py pack runs/reproduce-e11bef7 docs/data/reproduce-e11bef7
 set -u
 M=/work/main W=/work/wt-e11bef7 R=/work/main/runs/reproduce-e11bef7 PY=/work/main/.venv/bin/python
 cd $M
@@ -28,6 +28,7 @@ if [ -n "$redo" ]; then
     echo "seed $k libraries-first exit $? $(date -u +%FT%TZ)" >> $R/times.txt
   done
 fi
+[ "${1:-all}" = libraries ] && exit 0
 $PY -m gim.cli morl run -m budget=default hydra/launcher=joblib scenario=sar,ts,rg stationary=true,false \
   method=im_morl,ols,tlo,oracle,random_actions seed=0,1,2,3,4,5,6,7,8,9 \
   'skills=${runs_dir}/skills/gime/seed${seed}/library' runs_dir=$R >> $R/out.log 2>> $R/err.log
