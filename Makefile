@@ -12,6 +12,8 @@ TEST_WORKERS ?= 2   # pytest-xdist processes (one per core here); 0 runs the sui
 export OMP_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
+comma := ,
+
 .PHONY: install test test-peers bench bench-gpu reproduce lint clean slurm browser system
 
 install: $(VENV)/.installed
@@ -20,8 +22,12 @@ $(VENV)/.installed: pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
 	$(BIN)/python -c "import torch" 2>/dev/null || $(BIN)/python -m pip install -q "$(TORCH_SPEC)"
-	$(BIN)/python -m pip install -q -e ".[test]"
+	$(call deps,$(BIN)/python,.[test])
 	touch $@
+
+# the rest of the dependencies through uv (pip's resolver took 114 s here, uv 13 s, for the same 137 packages; torch,
+# already installed, is kept); pip where uv cannot be installed or fails
+deps = $(1) -m pip install -q uv && $(1) -m uv pip install -q --python $(1) -e "$(2)" || $(1) -m pip install -q -e "$(2)"
 
 # worksteal: an idle worker takes queued tests from a busy one, so the long tests do not finish on one worker alone
 test: install
@@ -33,7 +39,7 @@ PEERS_VENV ?= .venv-peers
 test-peers:
 	test -x $(PEERS_VENV)/bin/python || $(PYTHON) -m venv $(PEERS_VENV)
 	$(PEERS_VENV)/bin/python -c "import torch" 2>/dev/null || $(PEERS_VENV)/bin/python -m pip install -q "$(TORCH_SPEC)"
-	$(PEERS_VENV)/bin/python -m pip install -q -e ".[test,peers]"
+	$(call deps,$(PEERS_VENV)/bin/python,.[test$(comma)peers])
 	$(PEERS_VENV)/bin/python -m pytest -n $(TEST_WORKERS) tests/test_capql.py tests/test_coverage_set.py tests/test_fair_comparison.py
 
 bench: install
