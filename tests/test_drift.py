@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 
 from gim.config import compose
-from gim.morl.drift import DriftMonitor, detection_delays, false_alarms_per_100
+from gim.morl.drift import DriftMonitor, detection_delays, false_alarms_per_100, preference_key
 
 
 @pytest.fixture
@@ -135,10 +135,12 @@ def test_a_smoke_non_stationary_run_records_its_streams_and_alarms(tmp_path, mon
     state = json.loads((run / "checkpoint" / "state.json").read_text())
     m = DriftAwareGIMMORL(cfg, make_env(cfg), 0, SkillLibrary.load(smoke_library))
     m.load(run / "checkpoint" / state["method_dir"])
-    by_pref: dict = {}
+    # no alarm in a run this short (each stream is watched 10 episodes first), so every return is remembered
+    assert drift["alarms"] == []
+    expected: dict = {}
     for r in drift["returns"]:
-        by_pref.setdefault(tuple(r["preference"]), []).append(r["return"])
-    assert m.monitor.at_preference == by_pref
+        expected.setdefault(preference_key(r["preference"]), []).append(r["return"])
+    assert m.monitor.at_preference == expected
     m.close()
 
 
@@ -287,3 +289,21 @@ def test_a_drop_hidden_by_a_regions_mix_of_preferences_is_found_once_returns_are
     if scale == "preference":
         with pytest.raises(ValueError, match="needs the preference"):
             DriftMonitor(cfg, ("r",)).observe_return("r", -1.0, 0)
+
+
+def test_an_alarm_on_a_region_starts_its_preferences_standardisation_afresh():
+    """After an alarm, a region's preferences are standardised against the new regime's returns only (the other
+    regions keep theirs); an observation alarm (every region) starts every preference afresh."""
+    cfg = compose(["method=gim_morl_drift", "method.drift.return_scale=preference"]).method.drift
+    m = DriftMonitor(cfg, ("a", "b"))
+    m.observe_return("b", -5.0, 0, (0.9, 0.1))
+    rng = np.random.default_rng(0)
+    alarms = []
+    for i, v in enumerate(np.r_[rng.normal(-50, 5, 100), rng.normal(-80, 5, 100)]):
+        alarms += m.observe_return("a", float(v), 1 + i, (0.2, 0.8))
+        if alarms:
+            break
+    assert alarms and alarms[0].regions == ("a",)
+    assert m.at_preference[preference_key((0.2, 0.8))] == [] and m.at_preference[preference_key((0.9, 0.1))] == [-5.0]
+    m.forget_preferences(("a", "b"))
+    assert all(v == [] for v in m.at_preference.values())

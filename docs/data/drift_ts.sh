@@ -5,31 +5,52 @@
 #               (method.drift.streams=returns method.drift.return_scale=preference)
 #   startview:  the start view alone (method.drift.streams=observations 'method.drift.features=[start_depth]')
 # on the one-commit reproduce's GIME libraries (commit e11bef7, trained on this machine), from a frozen worktree
-# of commit $C.  Each variant has its own runs folder; the reproduce's GIM-MORL TS runs (the partner: same seeds,
-# libraries, layouts and preferences) are linked beside it for `gim report`.  First a check that GIM-MORL at
-# commit $C gives the reproduce's numbers on TS stationary seed 0 (the partner was run at e11bef7).
+# of commit C.  Each variant has its own runs folder with GIM-MORL's TS runs linked beside it for `gim report`
+# (the partner: same seeds, libraries, layouts and preferences).  The partner is the reproduce's own GIM-MORL
+# (commit e11bef7) when GIM-MORL at commit C plays seed 0 of both groups exactly as it did (every row of
+# episodes.csv); otherwise GIM-MORL is run again at commit C for every seed and that is the partner.
 #   bash docs/data/drift_ts.sh C        # resumable: finished runs are skipped
 set -uf  # -f: no globbing ([start_depth] is an override, not a pattern)
-C=${1:?commit}
-M=/work/main W=/work/wt-$C R=/work/main/runs/reproduce-e11bef7 PY=/work/main/.venv/bin/python
-cd $M
-[ -d $W ] || git worktree add $W $C
-cd $W
+M=/work/main R=/work/main/runs/reproduce-e11bef7 PY=/work/main/.venv/bin/python
+cd $M || exit 1
+C=$(git rev-parse --short "${1:?commit}") || exit 1
+W=/work/wt-$C
+[ -d $W ] || git worktree add --detach $W $C || exit 1
+cd $W || exit 1
+[ "$(git rev-parse --short HEAD)" = "$C" ] || { echo "$W is not at $C" >&2; exit 1; }
 export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 PYTHONPATH=$W
 LIB="skills=$R/skills/gime/seed\${seed}/library"
 D=/work/main/runs/drift-$C
 mkdir -p $D/check $D/preference $D/startview
 echo "drift start $C $(date -u +%FT%TZ)" >> $D/times.txt
-MLFLOW_TRACKING_URI=sqlite:///$D/check/mlflow.db $PY -m gim.cli morl run budget=default scenario=ts \
-  stationary=true method=gim_morl seed=0 "$LIB" runs_dir=$D/check >> $D/out.log 2>> $D/err.log
-$PY - "$D/check/morl/ts/stationary/gim_morl/seed0/summary.json" \
-  "$R/morl/ts/stationary/gim_morl/seed0/summary.json" >> $D/times.txt <<'EOF'
-import json, sys
-a, b = (json.load(open(p)) for p in sys.argv[1:])
-same = a["sum_of_median_rewards"] == b["sum_of_median_rewards"] and a["median_scalarised"] == b["median_scalarised"]
-print(f"check gim_morl ts stationary seed0: {a['sum_of_median_rewards']} here, {b['sum_of_median_rewards']} at e11bef7: "
-      f"{'identical' if same else 'DIFFERENT'}")
+MLFLOW_TRACKING_URI=sqlite:///$D/check/mlflow.db $PY -m gim.cli morl run -m budget=default hydra/launcher=joblib \
+  scenario=ts stationary=true,false method=gim_morl seed=0 "$LIB" runs_dir=$D/check >> $D/out.log 2>> $D/err.log
+if $PY - $D/check $R >> $D/times.txt 2>> $D/err.log <<'EOF'
+import sys
+from pathlib import Path
+import pandas as pd
+here, there = (Path(p) for p in sys.argv[1:])
+same = True
+for g in ("stationary", "nonstationary"):
+    a, b = (pd.read_csv(p / "morl/ts" / g / "gim_morl/seed0/episodes.csv") for p in (here, there))
+    ok = a.equals(b)
+    same &= ok
+    print(f"check gim_morl ts {g} seed0 episodes.csv: {'identical' if ok else 'DIFFERENT'} to e11bef7's "
+          f"(sum of scalarised test returns {a[a.phase == 'test'].scalarised.sum():.2f} here, "
+          f"{b[b.phase == 'test'].scalarised.sum():.2f} there)")
+sys.exit(0 if same else 1)
 EOF
+then
+  P=$R
+else
+  P=$D/partner
+  mkdir -p $P
+  MLFLOW_TRACKING_URI=sqlite:///$P/mlflow.db $PY -m gim.cli morl run -m budget=default hydra/launcher=joblib \
+    scenario=ts stationary=true,false method=gim_morl seed=0,1,2,3,4,5,6,7,8,9 "$LIB" runs_dir=$P \
+    >> $D/out.log 2>> $D/err.log
+  echo "partner (GIM-MORL at $C) exit $? $(date -u +%FT%TZ)" >> $D/times.txt
+fi
+echo "partner $P" >> $D/times.txt
 for variant in preference startview; do
   case $variant in
     preference) args="method.drift.streams=returns method.drift.return_scale=preference" ;;
@@ -41,6 +62,6 @@ for variant in preference startview; do
     >> $D/out.log 2>> $D/err.log
   echo "$variant exit $? $(date -u +%FT%TZ)" >> $D/times.txt
   for g in stationary nonstationary; do
-    [ -e $V/morl/ts/$g/gim_morl ] || ln -s $R/morl/ts/$g/gim_morl $V/morl/ts/$g/gim_morl
+    [ -e $V/morl/ts/$g/gim_morl ] || ln -s $P/morl/ts/$g/gim_morl $V/morl/ts/$g/gim_morl
   done
 done

@@ -53,6 +53,11 @@ def standardised_return(value: float, earlier: list[float], floor: float) -> flo
     return 0.5 * (1.0 + math.erf(z / math.sqrt(2.0)))
 
 
+def preference_key(preference) -> tuple[float, ...]:
+    """A preference as a dictionary key (rounded to 6 decimals: 0.7 and 0.30000000000000004 are one key)."""
+    return tuple(round(float(p), 6) for p in preference)
+
+
 def detector_kind(cfg: Any) -> str:
     return str(getattr(cfg.detector, "value", cfg.detector))
 
@@ -182,7 +187,9 @@ class DriftMonitor:
         self.lo, self.hi = np.inf, -np.inf  # the running range of the returns
         scale = getattr(cfg, "return_scale", "range")
         self.return_scale = str(getattr(scale, "value", scale))
-        self.at_preference: dict[tuple[float, ...], list[float]] = {}  # per preference: its returns so far
+        # per preference: its returns since the last alarm on its region, and that region
+        self.at_preference: dict[tuple[float, ...], list[float]] = {}
+        self.region_of_preference: dict[tuple[float, ...], str] = {}
 
     def scaled_return(self, value: float) -> float:
         """A return in [0, 1] of the running range of every return seen (0.5 while the range is empty)."""
@@ -216,12 +223,16 @@ class DriftMonitor:
         watched = list(getattr(self.cfg, "features", None) or [])  # empty: every feature
         items = [(k, v) for k, v in features.items() if not watched or k in watched]
         out = [self._feed(f"obs:{k}", float(np.clip(v, 0.0, 1.0)), episode, self.regions, False) for k, v in items]
-        return [a for a in out if a is not None]
+        alarms = [a for a in out if a is not None]
+        for a in alarms:
+            self.forget_preferences(a.regions)
+        return alarms
 
     def preference_scaled_return(self, value: float, preference) -> float | None:
         """:func:`standardised_return` against the earlier returns at ``preference`` (then remembered); the
         spread's floor is ``SPREAD_FLOOR`` of the running range of every return seen."""
-        earlier = self.at_preference.setdefault(tuple(round(float(p), 6) for p in preference), [])
+        key = preference_key(preference)
+        earlier = self.at_preference.setdefault(key, [])
         self.scaled_return(value)  # the running range, for the floor
         floor = SPREAD_FLOOR * (self.hi - self.lo) if self.hi > self.lo else 0.0
         out = standardised_return(value, earlier, floor)
@@ -236,13 +247,25 @@ class DriftMonitor:
         if self.return_scale == "preference":
             if preference is None:
                 raise ValueError("return_scale=preference needs the preference each return was served at")
+            self.region_of_preference[preference_key(preference)] = region
             x = self.preference_scaled_return(float(value), preference)
             if x is None:
                 return []
         else:
             x = self.scaled_return(float(value))
         a = self._feed(f"return:{region}", x, episode, (region,), True)
-        return [] if a is None else [a]
+        if a is None:
+            return []
+        self.forget_preferences(a.regions)
+        return [a]
+
+    def forget_preferences(self, regions) -> None:
+        """After an alarm on ``regions``: their preferences' returns are the old regime's, so standardising starts
+        afresh there (``return_scale=preference``; replayed alike on resume, since the same values raise the same
+        alarms)."""
+        for key, region in self.region_of_preference.items():
+            if region in regions:
+                self.at_preference[key] = []
 
     def reset_stream(self, stream: str) -> None:
         """Forget a stream's history (after its alarm was acted on, the new regime starts afresh)."""

@@ -162,7 +162,7 @@ class DriftAwareGIMMORL(GIMMORL):
         self.monitor = DriftMonitor(self.drift_cfg, tuple(self.region_of_name))
         for h in self.history:
             self.monitor.observe_observations(h["obs"], h["episode"])
-            self.monitor.observe_return(h["region"], h["return"], h["episode"], h["preference"])
+            self.monitor.observe_return(h["region"], h["return"], h["episode"], h.get("preference"))
 
     def write_records(self, folder) -> None:
         detector = getattr(self.drift_cfg.detector, "value", self.drift_cfg.detector)
