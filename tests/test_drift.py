@@ -307,3 +307,23 @@ def test_an_alarm_on_a_region_starts_its_preferences_standardisation_afresh():
     assert m.at_preference[preference_key((0.2, 0.8))] == [] and m.at_preference[preference_key((0.9, 0.1))] == [-5.0]
     m.forget_preferences(("a", "b"))
     assert all(v == [] for v in m.at_preference.values())
+
+
+def test_the_report_names_the_extensions_detector_settings_from_its_runs_configs(tmp_path):
+    from omegaconf import OmegaConf
+
+    from gim.evaluation.extension import detector_settings
+
+    variants = {
+        0: ["method.drift.streams=returns", "method.drift.return_scale=preference"],
+        1: ["method.drift.streams=observations", "method.drift.features=[start_depth]"],
+    }
+    for seed, overrides in variants.items():
+        run = tmp_path / "morl" / "ts" / "nonstationary" / "gim_morl_drift" / f"seed{seed}"
+        run.mkdir(parents=True)
+        OmegaConf.save(compose(["method=gim_morl_drift", *overrides]), run / "config.yaml")
+    assert detector_settings(tmp_path, "gim_morl_drift") == [
+        "detector=adwin, streams=observations, return_scale=range, features=[start_depth]",
+        "detector=adwin, streams=returns, return_scale=preference, features=all",
+    ]
+    assert detector_settings(None, "gim_morl_drift") == []

@@ -56,6 +56,28 @@ def reward_comparison(df: pd.DataFrame, ext: str, cells: list[tuple[str, str]]) 
     return out
 
 
+#: the detector settings a reader needs to tell the extension's variants apart (``method.drift``)
+SETTINGS = ("detector", "streams", "return_scale", "features")
+
+
+def _setting(key: str, value) -> str:
+    if key == "features":
+        return f"features=[{', '.join(value)}]" if value else "features=all"
+    return f"{key}={value}"
+
+
+def detector_settings(runs: Path | None, ext: str) -> list[str]:
+    """The distinct ``method.drift`` settings of the extension's runs (from each run's ``config.yaml``), one line
+    each, e.g. ``detector=adwin, streams=returns, return_scale=preference, features=all``."""
+    from omegaconf import OmegaConf
+
+    seen: set[str] = set()
+    for f in sorted(Path(runs).glob(f"morl/*/*/{ext}/seed*/config.yaml")) if runs is not None else []:
+        drift = OmegaConf.to_container(OmegaConf.load(f)).get("method", {}).get("drift", {})
+        seen.add(", ".join(_setting(k, drift[k]) for k in SETTINGS if k in drift))
+    return sorted(seen)
+
+
 def run_detection(run: Path) -> dict | None:
     """One run folder's alarms against its layout moves (None without ``drift.json``)."""
     path = run / "drift.json"

@@ -95,9 +95,15 @@ def extension_section(df, runs, figs) -> list[str]:
             if role == "extension"
             else f"## Beside the paper: {LABEL[ext]} against GIM-MORL (a reference method, not the paper's claim)"
         )
+        settings = extension.detector_settings(runs, ext) if role == "extension" else []
         md += [
             title,
             "",
+            *(
+                [f"Detector settings (the runs' `method.drift`): {'; '.join(f'`{x}`' for x in settings)}.", ""]
+                if settings
+                else []
+            ),
             f"Paired by seed, two-sided Wilcoxon, Holm over {LABEL[ext]}'s own family (every scenario x group of "
             f'one metric); the verdict reads "{LABEL[ext]} better than GIM-MORL" by the report\'s rules.',
             "",
