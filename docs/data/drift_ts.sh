@@ -51,17 +51,18 @@ else
   echo "partner (GIM-MORL at $C) exit $? $(date -u +%FT%TZ)" >> $D/times.txt
 fi
 echo "partner $P" >> $D/times.txt
-for variant in preference startview; do
-  case $variant in
-    preference) args="method.drift.streams=returns method.drift.return_scale=preference" ;;
-    startview) args="method.drift.streams=observations method.drift.features=[start_depth]" ;;
-  esac
-  V=$D/$variant
-  MLFLOW_TRACKING_URI=sqlite:///$V/mlflow.db $PY -m gim.cli morl run -m budget=default hydra/launcher=joblib \
-    scenario=ts stationary=true,false method=gim_morl_drift $args seed=0,1,2,3,4,5,6,7,8,9 "$LIB" runs_dir=$V \
-    >> $D/out.log 2>> $D/err.log
-  echo "$variant exit $? $(date -u +%FT%TZ)" >> $D/times.txt
-  for g in stationary nonstationary; do
+for g in nonstationary stationary; do  # the moving group first: detection and its reward
+  for variant in preference startview; do
+    case $variant in
+      preference) args="method.drift.streams=returns method.drift.return_scale=preference" ;;
+      startview) args="method.drift.streams=observations method.drift.features=[start_depth]" ;;
+    esac
+    V=$D/$variant
+    MLFLOW_TRACKING_URI=sqlite:///$V/mlflow.db $PY -m gim.cli morl run -m budget=default hydra/launcher=joblib \
+      scenario=ts stationary=$([ $g = stationary ] && echo true || echo false) method=gim_morl_drift $args \
+      seed=0,1,2,3,4,5,6,7,8,9 "$LIB" runs_dir=$V >> $D/out.log 2>> $D/err.log
+    echo "$variant $g exit $? $(date -u +%FT%TZ)" >> $D/times.txt
+    mkdir -p $V/morl/ts/$g
     [ -e $V/morl/ts/$g/gim_morl ] || ln -s $P/morl/ts/$g/gim_morl $V/morl/ts/$g/gim_morl
   done
 done
