@@ -343,3 +343,23 @@ def test_bad_records_are_refused_with_their_reasons_and_the_report_still_builds(
     assert "seed is not a whole number" in why["im_morl/seed2"]
     assert "episodes.csv has a return that is not a number" in why["im_morl/seed3"]
     assert out.stdout.count("  refused: ") == 4
+
+
+def test_with_runs_alone_the_report_and_its_mlflow_store_go_with_those_records(tmp_path, monkeypatch, capsys):
+    """``gim report --runs X``, no --out, no runs_dir: the report in X/report, its MLflow run in X/mlflow.db with its
+    artifacts under X (as --help says), and nothing under the default runs_dir."""
+    import mlflow
+
+    from conftest import run_cli
+
+    runs = tmp_path / "records"
+    _write_records(runs)
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.delenv("MLFLOW_TRACKING_URI", raising=False)
+    code, out, err = run_cli(monkeypatch, capsys, "report", "--runs", str(runs), "--compare", "im-morl")
+    assert code == 0, err
+    assert (runs / "report" / "report.md").is_file() and f"wrote {runs / 'report' / 'report.html'}" in out
+    assert not (tmp_path / "runs").exists()
+    mlflow.set_tracking_uri(f"sqlite:///{runs}/mlflow.db")
+    (run,) = mlflow.search_runs(experiment_names=["gim-morl"], output_format="list")
+    assert run.info.artifact_uri.startswith(str(runs.resolve() / "mlartifacts"))

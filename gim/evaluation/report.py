@@ -304,8 +304,8 @@ def make_report(
     compare: str, runs: Path | None, experiment: str | None, out: Path | None, seeds: str | None, overrides: list[str]
 ) -> tuple[Path, Path, dict, Records]:
     """``gim report``: the records (a runs folder, or an MLflow experiment), the report written to ``out``
-    (default ``<runs_dir>/report``) and logged as an MLflow run; returns the HTML and Markdown paths, the result
-    and the records."""
+    (default ``<runs>/report``, else ``<runs_dir>/report``) and logged as an MLflow run; returns the HTML and
+    Markdown paths, the result and the records."""
     import tempfile
 
     from gim.config import compose
@@ -316,6 +316,8 @@ def make_report(
     if not methods:
         raise UserError("--compare is empty; name methods like ols,tlo,im-morl")
     cfg = compose(overrides)
+    if runs is not None and not any(o.startswith("runs_dir=") for o in overrides):
+        cfg.runs_dir = str(runs)  # --runs alone: the report, its MLflow store and artifacts go with those records
     references = {s: list(compose([f"scenario={s}"]).scenario.hv_reference) for s in scenarios()}
     expected = seed_range(seeds) if seeds else None
     if experiment:
