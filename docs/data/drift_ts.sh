@@ -4,12 +4,16 @@
 #   preference: the return streams alone, each return standardised per preference
 #               (method.drift.streams=returns method.drift.return_scale=preference)
 #   startview:  the start view alone (method.drift.streams=observations 'method.drift.features=[start_depth]')
+#   startview_ph: the start view alone with Page-Hinkley at threshold 0.5 (method.drift.detector=page_hinkley
+#               method.drift.ph_threshold=0.5: the smallest threshold tried, of 8, 1, 0.5, 0.25, 0.1, that raised
+#               no alarm in the stationary group when startview's recorded start-view streams were replayed through
+#               it; docs/extension.md)
 # on the one-commit reproduce's GIME libraries (commit e11bef7, trained on this machine), from a frozen worktree
 # of commit C.  Each variant has its own runs folder with GIM-MORL's TS runs linked beside it for `gim report`
 # (the partner: same seeds, libraries, layouts and preferences).  The partner is the reproduce's own GIM-MORL
 # (commit e11bef7) when GIM-MORL at commit C plays seed 0 of both groups exactly as it did (every row of
 # episodes.csv); otherwise GIM-MORL is run again at commit C for every seed and that is the partner.
-#   bash docs/data/drift_ts.sh C        # resumable: finished runs are skipped
+#   bash docs/data/drift_ts.sh C [VARIANTS]   # default "preference startview"; resumable: finished runs are skipped
 set -uf  # -f: no globbing ([start_depth] is an override, not a pattern)
 M=/work/main R=/work/main/runs/reproduce-e11bef7 PY=/work/main/.venv/bin/python
 cd $M || exit 1
@@ -21,7 +25,8 @@ cd $W || exit 1
 export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 PYTHONPATH=$W
 LIB="skills=$R/skills/gime/seed\${seed}/library"
 D=/work/main/runs/drift-$C
-mkdir -p $D/check $D/preference $D/startview
+mkdir -p $D/check
+for variant in ${2:-preference startview}; do mkdir -p $D/$variant; done
 echo "drift start $C $(date -u +%FT%TZ)" >> $D/times.txt
 MLFLOW_TRACKING_URI=sqlite:///$D/check/mlflow.db $PY -m gim.cli morl run -m budget=default hydra/launcher=joblib \
   scenario=ts stationary=true,false method=gim_morl seed=0 "$LIB" runs_dir=$D/check >> $D/out.log 2>> $D/err.log
@@ -52,10 +57,12 @@ else
 fi
 echo "partner $P" >> $D/times.txt
 for g in nonstationary stationary; do  # the moving group first: detection and its reward
-  for variant in preference startview; do
+  for variant in ${2:-preference startview}; do
     case $variant in
       preference) args="method.drift.streams=returns method.drift.return_scale=preference" ;;
       startview) args="method.drift.streams=observations method.drift.features=[start_depth]" ;;
+      startview_ph) args="method.drift.streams=observations method.drift.features=[start_depth]
+        method.drift.detector=page_hinkley method.drift.ph_threshold=0.5" ;;
     esac
     V=$D/$variant
     MLFLOW_TRACKING_URI=sqlite:///$V/mlflow.db $PY -m gim.cli morl run -m budget=default hydra/launcher=joblib \
