@@ -1,9 +1,12 @@
-"""Replay the recorded start-view stream (start_depth per protocol episode, from each run's checkpoint history)
-through the project's DriftMonitor with other detector settings; the start view does not depend on the policy,
-so the alarms are those a live run would raise up to its first alarm.
+"""Replay a drift-aware run's recorded streams (each protocol episode's observation summary and served return,
+from its checkpoint history) through the project's DriftMonitor with other detector settings, fed in the order
+a resume feeds them.  Until an alarm, drift-aware GIM-MORL plays exactly as GIM-MORL, so replayed on a run
+that raised no alarm, the alarms are those a live run would raise up to its first (the start view, which does
+not depend on the policy, exactly throughout).
 
-    python docs/data/drift_replay.py runs/drift-8b2b7fb/startview method.drift.detector=adwin \
-        method.drift.detector=page_hinkley,method.drift.ph_threshold=0.5 ...
+    python docs/data/drift_replay.py runs/drift-8b2b7fb/startview \
+        method.drift.streams=observations,method.drift.features=[start_depth] \
+        method.drift.streams=observations,method.drift.features=[start_depth],method.drift.detector=page_hinkley ...
 
 Each argument after the runs folder is one setting (comma-separated overrides); per group it prints the alarms
 per 100 episodes, the layout moves, the moves with an alarm before the next move, their mean delay, and the
@@ -28,19 +31,12 @@ def streams(group):
         st = json.loads((run / "checkpoint/state.json").read_text())
         h = json.loads((run / "checkpoint" / st["method_dir"] / "drift.json").read_text())["history"]
         ep = pd.read_csv(run / "episodes.csv")
-        out.append((run.name, [(x["episode"], x["obs"]["start_depth"]) for x in h], ep))
+        out.append((run.name, h, ep))
     return out
 
 
 for overrides in [a.split(",") for a in sys.argv[2:]]:
-    cfg = compose(
-        [
-            "method=gim_morl_drift",
-            "method.drift.streams=observations",
-            "method.drift.features=[start_depth]",
-            *overrides,
-        ]
-    ).method.drift
+    cfg = compose(["method=gim_morl_drift", *overrides]).method.drift
     res = {}
     for group in ("stationary", "nonstationary"):
         n_alarms = n_eps = det = moves_n = 0
@@ -48,8 +44,12 @@ for overrides in [a.split(",") for a in sys.argv[2:]]:
         obs = []
         delays = []
         for _name, s, ep in streams(group):
-            m = DriftMonitor(cfg, ("r",))
-            alarms = sorted({a.episode for e, v in s for a in m.observe_observations({"start_depth": v}, e)})
+            m = DriftMonitor(cfg, tuple(sorted({x["region"] for x in s})))
+            raised = []
+            for x in s:
+                raised += m.observe_observations(x["obs"], x["episode"])
+                raised += m.observe_return(x["region"], x["return"], x["episode"], x.get("preference"))
+            alarms = sorted({a.episode for a in raised})
             first = ep.groupby("layout").episode.min().sort_values().tolist()
             moves = [int(e) for e in first[1:]]
             n_alarms += len(alarms)
