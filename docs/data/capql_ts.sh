@@ -6,12 +6,7 @@
 #   bash docs/data/capql_ts.sh C          # resumable: finished runs are skipped
 set -u
 M=/work/main R=/work/main/runs/reproduce-e11bef7
-cd $M || exit 1
-C=$(git rev-parse --short "${1:?commit}") || exit 1
-W=/work/wt-$C
-[ -d $W ] || git worktree add --detach $W $C || exit 1
-cd $W || exit 1
-[ "$(git rev-parse --short HEAD)" = "$C" ] || { echo "$W is not at $C" >&2; exit 1; }
+. /work/main/docs/data/frozen_worktree.sh "${1:?commit}"
 export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 PYTHONPATH=$W MLFLOW_TRACKING_URI=sqlite:///$R/mlflow.db
 echo "capql start $C $(date -u +%FT%TZ)" >> $R/times.txt
 $M/.venv-peers/bin/python -m gim.cli morl run -m budget=default hydra/launcher=joblib scenario=ts stationary=true,false \

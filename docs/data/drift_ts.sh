@@ -16,12 +16,7 @@
 #   bash docs/data/drift_ts.sh C [VARIANTS]   # default "preference startview"; resumable: finished runs are skipped
 set -uf  # -f: no globbing ([start_depth] is an override, not a pattern)
 M=/work/main R=/work/main/runs/reproduce-e11bef7 PY=/work/main/.venv/bin/python
-cd $M || exit 1
-C=$(git rev-parse --short "${1:?commit}") || exit 1
-W=/work/wt-$C
-[ -d $W ] || git worktree add --detach $W $C || exit 1
-cd $W || exit 1
-[ "$(git rev-parse --short HEAD)" = "$C" ] || { echo "$W is not at $C" >&2; exit 1; }
+. /work/main/docs/data/frozen_worktree.sh "${1:?commit}"
 export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 PYTHONPATH=$W
 LIB="skills=$R/skills/gime/seed\${seed}/library"
 D=/work/main/runs/drift-$C
