@@ -69,6 +69,7 @@ RANGES: dict[str, str] = {
     "seed": "count0",
     "budget.bench_steps": "count1",
     "budget.seeds": "count1",
+    "budget.net_arch[]": "count1",
     "env.arena.*": "positive",
     "env.camera.fov_deg": "angle",
     "env.camera.size": "count1",

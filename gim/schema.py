@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from enum import Enum
 
-from omegaconf import MISSING
+from omegaconf import II, MISSING
 
 
 # -- the env and the scenarios ----------------------------------------------------
@@ -109,13 +109,16 @@ class BudgetConfig:
     name: str = "smoke"
     bench_steps: int = 2000  # env steps per benchmark measurement
     seeds: int = 2  # runs per method, scenario and group in `gim reproduce` (seeds 0 .. n-1)
+    # every DDPG's hidden layers (phase 1's skills, phase 2's learners, HDDPG): the original DDPG's 400-300 at every
+    # budget but smoke, whose 64-64 keeps the tests fast (nothing quoted comes from smoke)
+    net_arch: list[int] = field(default_factory=lambda: [400, 300])
 
 
 @dataclass
 class DDPGConfig:
     """Stable-Baselines3 DDPG; the actor-critic of the original DDPG (400-300 hidden units)."""
 
-    net_arch: list[int] = field(default_factory=lambda: [400, 300])
+    net_arch: list[int] = II("budget.net_arch")  # the budget's (400-300 but at smoke); a method may override it
     learning_rate: float = 1e-3
     buffer_size: int = 50_000
     learning_starts: int = 300

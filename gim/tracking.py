@@ -5,6 +5,7 @@ from __future__ import annotations
 import functools
 import logging
 import os
+import shutil
 import sys
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
@@ -114,6 +115,49 @@ PHASE_PARAMS = {
 }
 
 
+def _empty_store_template() -> Path:
+    """An empty SQLite store at MLflow's newest schema, made once per machine and MLflow version in the user's
+    cache (``$XDG_CACHE_HOME/gim-morl`` or ``~/.cache/gim-morl``) by MLflow's own table creation and migrations."""
+    import mlflow
+    import sqlalchemy
+    from mlflow.store.db.utils import _initialize_tables
+
+    cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "gim-morl"
+    template = cache / f"mlflow-{mlflow.__version__}-empty.db"
+    if not template.is_file():
+        cache.mkdir(parents=True, exist_ok=True)
+        part = cache / f"{template.name}.{os.getpid()}.part"
+        engine = sqlalchemy.create_engine(f"sqlite:///{part}")
+        try:
+            _initialize_tables(engine)
+        finally:
+            engine.dispose()
+        os.replace(part, template)  # whole or not at all, whoever finishes first
+    return template
+
+
+def seed_new_store(uri: str) -> bool:
+    """Start a new SQLite store (``uri``'s file missing or empty) as a copy of :func:`_empty_store_template`.
+
+    MLflow would build the same schema by running its migrations, about 1 s of CPU for each new store (and a
+    test suite makes hundreds); MLflow then adds its Default experiment on first use, as on a store it migrated
+    itself.  Call it under :func:`_store_lock`.  Anything unexpected (an unwritable cache, a changed MLflow
+    internal) leaves the store to MLflow; returns whether it seeded."""
+    if not uri.startswith("sqlite:///"):
+        return False
+    db = Path(uri[len("sqlite:///") :])
+    if db.is_file() and db.stat().st_size > 0:
+        return False
+    part = db.with_name(f"{db.name}.{os.getpid()}.part")
+    try:
+        shutil.copyfile(_empty_store_template(), part)
+        os.replace(part, db)
+    except Exception:  # noqa: BLE001 (MLflow migrates the store itself, as without the template)
+        part.unlink(missing_ok=True)
+        return False
+    return True
+
+
 def ensure_experiment(name: str, runs_dir: str | Path) -> str:
     """Create the experiment once (safe when several processes start on a fresh store); return its id."""
     import mlflow
@@ -122,6 +166,7 @@ def ensure_experiment(name: str, runs_dir: str | Path) -> str:
     uri = tracking_uri(runs_dir)
     mlflow.set_tracking_uri(uri)
     with _store_lock(uri):
+        seed_new_store(uri)
         exp = mlflow.get_experiment_by_name(name)
         if exp is not None:
             return exp.experiment_id

@@ -73,6 +73,24 @@ def test_compose_applies_overrides_into_the_schema():
     assert cfg.env.camera.backend.value == "raycast"
 
 
+@pytest.mark.parametrize("method", ["gim_morl", "im_morl", "ols", "tlo"])
+def test_every_ddpg_has_the_budgets_networks_and_every_benchmark_measures_the_original_ddpgs(method, monkeypatch):
+    """400-300 at every budget but smoke (64-64, the tests' speed); a method's own setting wins; gim bench
+    measures 400-300 whatever the budget, unless told otherwise."""
+    import gim.bench as bench
+
+    for budget, net in (("smoke", [64, 64]), ("default", [400, 300]), ("long", [400, 300]), ("paper", [400, 300])):
+        cfg = compose([f"budget={budget}", f"method={method}"])
+        assert list(cfg.method.ddpg.net_arch) == list(cfg.skill_learning.ddpg.net_arch) == net
+    assert list(compose([f"method={method}", "method.ddpg.net_arch=[32]"]).method.ddpg.net_arch) == [32]
+    seen = []
+    monkeypatch.setitem(bench.BENCHMARKS, "nets", (lambda o: seen.append(compose(o)) or {}, "nets", ["budget=smoke"]))
+    bench.run_benchmarks("nets", [f"method={method}"])
+    bench.run_benchmarks("nets", [f"method={method}", "budget.net_arch=[16,16]"])
+    assert [list(c.method.ddpg.net_arch) for c in seen] == [[400, 300], [16, 16]]
+    assert [c.budget.name for c in seen] == ["smoke", "smoke"]
+
+
 def test_scenario_keys_are_checked_against_the_chosen_scenario():
     with pytest.raises(UserError, match="config key 'scenario.victims' does not exist for the chosen scenario"):
         compose(["scenario=ts", "scenario.victims=3"])

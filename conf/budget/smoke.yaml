@@ -4,6 +4,7 @@ budget:
   name: smoke
   bench_steps: 300
   seeds: 2
+  net_arch: [64, 64]   # every DDPG's hidden layers (every other budget: the original DDPG's 400-300)
 skill_learning:
   cycles: 3
   episodes_per_cycle: 1

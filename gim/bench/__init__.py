@@ -65,8 +65,12 @@ def run_benchmarks(name: str | None, overrides: list[str]) -> dict:
 
     if name is not None and name not in BENCHMARKS:
         raise UserError(f"no benchmark {name!r}; choose one of {', '.join(BENCHMARKS)}")
+    from gim.schema import BudgetConfig
+
+    # every benchmark measures the original DDPG's 400-300 networks, whatever the budget (smoke's are 64-64)
+    paper_net = "budget.net_arch=[" + ",".join(str(w) for w in BudgetConfig().net_arch) + "]"
     out = {}
     for n in ALL if name is None else (name,):
         run, key, base = BENCHMARKS[n]
-        out[key] = run([*base, *overrides])
+        out[key] = run([paper_net, *base, *overrides])
     return out

@@ -1,0 +1,70 @@
+"""The one-commit run's price from its runs' own times (``times.csv``), with the cores' sharing counted.
+
+A run's wall time is its core time only when no more processes than cores were busy.  This machine also ran
+other work beside the reproduce (CAPQL's runs, which ``times.csv`` records, and test suites, which it does
+not), so each run is charged, over each stretch of its life, ``min(1, cores / busy)``, where ``busy`` counts
+the runs in ``times.csv`` alive then plus the ``--beside`` intervals (other single-process work).
+
+    python docs/data/core_time.py docs/data/reproduce-e11bef7/times.csv [--cores 2]
+        [--beside 2026-12-20T01:06:30Z/2026-12-20T01:50:00Z ...] [--beside-runs runs/drift-8b2b7fb/startview ...]
+
+``--beside-runs`` adds the finished runs of other runs folders (their ``mlflow.db``) as such intervals.
+"""
+
+from __future__ import annotations
+
+import argparse
+from datetime import datetime
+from pathlib import Path
+
+import pandas as pd
+from reproduce_records import _times
+
+
+def shared_core_seconds(runs: list[tuple[float, float]], beside: list[tuple[float, float]], cores: int) -> list[float]:
+    """Each run's core seconds: over every stretch of its life, ``min(1, cores / busy)`` per second.
+
+    ``runs`` and ``beside`` are (start, end) pairs in seconds; ``busy`` counts the runs and the ``beside``
+    intervals alive in that stretch.  Returns one value per run, in ``runs``' order.
+    """
+    edges = sorted({t for a, b in runs + beside for t in (a, b)})
+    charged = [0.0] * len(runs)
+    for lo, hi in zip(edges[:-1], edges[1:], strict=True):
+        alive = [i for i, (a, b) in enumerate(runs) if a <= lo and b >= hi]
+        busy = len(alive) + sum(1 for a, b in beside if a <= lo and b >= hi)
+        for i in alive:
+            charged[i] += (hi - lo) * min(1.0, cores / busy)
+    return charged
+
+
+def _seconds(stamp: str) -> float:
+    return datetime.fromisoformat(stamp.replace("Z", "+00:00")).timestamp()
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("times")
+    parser.add_argument("--cores", type=int, default=2)
+    parser.add_argument("--beside", nargs="*", default=[], help="START/END in ISO time, one per other process")
+    parser.add_argument("--beside-runs", nargs="*", default=[], help="other runs folders whose runs shared the cores")
+    args = parser.parse_args()
+    t = pd.read_csv(args.times)
+    runs = list(zip(t.start_ms / 1000, t.end_ms / 1000, strict=True))
+    beside = [tuple(_seconds(s) for s in pair.split("/")) for pair in args.beside]
+    for folder in args.beside_runs:
+        beside += [(r["start_ms"] / 1000, r["end_ms"] / 1000) for r in _times(Path(folder))]
+    t["wall_min"] = (t.end_ms - t.start_ms) / 60000
+    t["core_min"] = [s / 60 for s in shared_core_seconds(runs, beside, args.cores)]
+    t["method"] = t.method.fillna("phase 1 (" + t.sampler.fillna("") + ")")
+    by = t.groupby(["method", t.scenario.fillna("")])[["wall_min", "core_min"]].agg(["count", "sum"])
+    print(by.round(1).to_string())
+    paper = t[t.method != "capql"]
+    print(f"\nruns: {len(paper)} (CAPQL's {len(t) - len(paper)} apart)")
+    print(
+        f"wall time summed over runs: {paper.wall_min.sum() / 60:.2f} h; core-hours, sharing counted: "
+        f"{paper.core_min.sum() / 60:.2f}"
+    )
+
+
+if __name__ == "__main__":
+    main()
