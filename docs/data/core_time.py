@@ -7,6 +7,7 @@ the runs in ``times.csv`` alive then plus the ``--beside`` intervals (other sing
 
     python docs/data/core_time.py docs/data/reproduce-e11bef7/times.csv [--cores 2]
         [--beside 2026-12-20T01:06:30Z/2026-12-20T01:50:00Z ...] [--beside-runs runs/drift-8b2b7fb/startview ...]
+        [--paused capql:2026-12-20T00:06:44Z/2026-12-20T01:03:04Z ...]
 
 ``--beside-runs`` adds the finished runs of other runs folders (their ``mlflow.db``) as such intervals.
 """
@@ -21,16 +22,24 @@ import pandas as pd
 from reproduce_records import _times
 
 
-def shared_core_seconds(runs: list[tuple[float, float]], beside: list[tuple[float, float]], cores: int) -> list[float]:
+def shared_core_seconds(
+    runs: list[tuple[float, float]],
+    beside: list[tuple[float, float]],
+    cores: int,
+    paused: list[tuple[set[int], float, float]] = (),
+) -> list[float]:
     """Each run's core seconds: over every stretch of its life, ``min(1, cores / busy)`` per second.
 
     ``runs`` and ``beside`` are (start, end) pairs in seconds; ``busy`` counts the runs and the ``beside``
-    intervals alive in that stretch.  Returns one value per run, in ``runs``' order.
+    intervals alive in that stretch.  ``paused`` are (run indices, start, end): those runs were stopped then (a
+    run interrupted and resumed keeps its first start in MLflow), so they are neither charged nor busy.
+    Returns one value per run, in ``runs``' order.
     """
-    edges = sorted({t for a, b in runs + beside for t in (a, b)})
+    edges = sorted({t for a, b in [*runs, *beside] for t in (a, b)} | {t for _, a, b in paused for t in (a, b)})
     charged = [0.0] * len(runs)
     for lo, hi in zip(edges[:-1], edges[1:], strict=True):
-        alive = [i for i, (a, b) in enumerate(runs) if a <= lo and b >= hi]
+        stopped = set().union(*[who for who, a, b in paused if a <= lo and b >= hi])
+        alive = [i for i, (a, b) in enumerate(runs) if a <= lo and b >= hi and i not in stopped]
         busy = len(alive) + sum(1 for a, b in beside if a <= lo and b >= hi)
         for i in alive:
             charged[i] += (hi - lo) * min(1.0, cores / busy)
@@ -47,14 +56,21 @@ def main() -> None:
     parser.add_argument("--cores", type=int, default=2)
     parser.add_argument("--beside", nargs="*", default=[], help="START/END in ISO time, one per other process")
     parser.add_argument("--beside-runs", nargs="*", default=[], help="other runs folders whose runs shared the cores")
+    parser.add_argument("--paused", nargs="*", default=[], help="METHOD:START/END (METHOD or all): runs stopped then")
     args = parser.parse_args()
     t = pd.read_csv(args.times)
     runs = list(zip(t.start_ms / 1000, t.end_ms / 1000, strict=True))
     beside = [tuple(_seconds(s) for s in pair.split("/")) for pair in args.beside]
     for folder in args.beside_runs:
         beside += [(r["start_ms"] / 1000, r["end_ms"] / 1000) for r in _times(Path(folder))]
+    paused = []
+    for item in args.paused:
+        method, _, span = item.partition(":")
+        start, end = (_seconds(s) for s in span.split("/"))
+        who = {i for i, m in enumerate(t.method.fillna("")) if method == "all" or m == method}
+        paused.append((who, start, end))
     t["wall_min"] = (t.end_ms - t.start_ms) / 60000
-    t["core_min"] = [s / 60 for s in shared_core_seconds(runs, beside, args.cores)]
+    t["core_min"] = [s / 60 for s in shared_core_seconds(runs, beside, args.cores, paused)]
     t["method"] = t.method.fillna("phase 1 (" + t.sampler.fillna("") + ")")
     by = t.groupby(["method", t.scenario.fillna("")])[["wall_min", "core_min"]].agg(["count", "sum"])
     print(by.round(1).to_string())
