@@ -116,7 +116,8 @@ class BudgetConfig:
 
 @dataclass
 class DDPGConfig:
-    """Stable-Baselines3 DDPG; the actor-critic of the original DDPG (400-300 hidden units)."""
+    """Stable-Baselines3 DDPG; the actor-critic of the original DDPG (400-300 hidden units; 64-64 at the tests'
+    ``smoke`` budget, ``budget.net_arch``)."""
 
     net_arch: list[int] = II("budget.net_arch")  # the budget's (400-300 but at smoke); a method may override it
     learning_rate: float = 1e-3
@@ -383,7 +384,7 @@ class CAPQLConfig(MethodConfig):
     learning_rate: float = 3e-4
     gamma: float = 0.99
     tau: float = 0.005
-    net_arch: list[int] = field(default_factory=lambda: [256, 256])
+    net_arch: list[int] = field(default_factory=lambda: [256, 256])  # CAPQL's own at every budget, smoke too
     num_q_nets: int = 2
     alpha: float = 0.2  # the entropy coefficient
     weight_angle_deg: float = 22.5  # CAPQL.train's weight sampler: weights within this angle of the equal one

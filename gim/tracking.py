@@ -54,7 +54,7 @@ def _store_lock(uri: str) -> Iterator[None]:
         return
     import fcntl
 
-    lock = Path(uri[len("sqlite:///") :] + ".lock")
+    lock = Path(uri[len("sqlite:///") :].split("?", 1)[0] + ".lock")
     lock.parent.mkdir(parents=True, exist_ok=True)
     with open(lock, "w") as f:
         fcntl.flock(f, fcntl.LOCK_EX)
@@ -124,16 +124,34 @@ def _empty_store_template() -> Path:
 
     cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "gim-morl"
     template = cache / f"mlflow-{mlflow.__version__}-empty.db"
-    if not template.is_file():
+    if not _migrated(template):
         cache.mkdir(parents=True, exist_ok=True)
         part = cache / f"{template.name}.{os.getpid()}.part"
         engine = sqlalchemy.create_engine(f"sqlite:///{part}")
         try:
             _initialize_tables(engine)
+            engine.dispose()
+            os.replace(part, template)  # whole or not at all, whoever finishes first
         finally:
             engine.dispose()
-        os.replace(part, template)  # whole or not at all, whoever finishes first
+            part.unlink(missing_ok=True)
     return template
+
+
+def _migrated(db: Path) -> bool:
+    """Whether ``db`` is a SQLite file holding MLflow's schema revision."""
+    import sqlite3
+
+    if not db.is_file():
+        return False
+    try:
+        con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
+        try:
+            return bool(con.execute("SELECT version_num FROM alembic_version").fetchall())
+        finally:
+            con.close()
+    except sqlite3.Error:
+        return False
 
 
 def seed_new_store(uri: str) -> bool:
@@ -145,14 +163,15 @@ def seed_new_store(uri: str) -> bool:
     internal) leaves the store to MLflow; returns whether it seeded."""
     if not uri.startswith("sqlite:///"):
         return False
-    db = Path(uri[len("sqlite:///") :])
+    db = Path(uri[len("sqlite:///") :].split("?", 1)[0])  # sqlite:///x.db?timeout=30 names x.db
     if db.is_file() and db.stat().st_size > 0:
         return False
     part = db.with_name(f"{db.name}.{os.getpid()}.part")
     try:
         shutil.copyfile(_empty_store_template(), part)
         os.replace(part, db)
-    except Exception:  # noqa: BLE001 (MLflow migrates the store itself, as without the template)
+    except Exception as exc:  # noqa: BLE001 (MLflow migrates the store itself, as without the template)
+        logging.getLogger(__name__).debug("new store %s left to MLflow's migrations: %s", db, exc)
         part.unlink(missing_ok=True)
         return False
     return True

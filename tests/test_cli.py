@@ -83,6 +83,7 @@ def test_every_ddpg_has_the_budgets_networks_and_every_benchmark_measures_the_or
         cfg = compose([f"budget={budget}", f"method={method}"])
         assert list(cfg.method.ddpg.net_arch) == list(cfg.skill_learning.ddpg.net_arch) == net
     assert list(compose([f"method={method}", "method.ddpg.net_arch=[32]"]).method.ddpg.net_arch) == [32]
+    assert list(compose(["method=capql"]).method.net_arch) == [256, 256]  # the reference keeps its own, smoke too
     seen = []
     monkeypatch.setitem(bench.BENCHMARKS, "nets", (lambda o: seen.append(compose(o)) or {}, "nets", ["budget=smoke"]))
     bench.run_benchmarks("nets", [f"method={method}"])

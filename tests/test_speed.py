@@ -341,7 +341,7 @@ def _learners(n: int, filled: bool = True):
     from gim.bench import box_env
     from gim.ddpg import PolicyDDPG
 
-    d = compose(["method=im_morl"]).method.ddpg
+    d = compose(["method=im_morl", "budget.net_arch=[400,300]"]).method.ddpg  # as before smoke's 64-64
     models = [make_ddpg(PolicyDDPG, box_env(), d, s) for s in range(n)]
     if filled:
         for s, m in enumerate(models):

@@ -76,3 +76,9 @@ def test_a_new_store_seeded_from_the_template_is_the_store_mlflow_migrates_itsel
     defaults = [mlflow.MlflowClient(f"sqlite:///{p}").get_experiment("0") for p in (own, seeded)]
     assert [(e.name, e.artifact_location) for e in defaults] == [("Default", defaults[0].artifact_location)] * 2
     assert not list(tmp_path.glob("*.part"))
+    # a damaged template is made again; a URI's query string is not part of the file's name
+    template = tmp_path / "cache" / "gim-morl" / f"mlflow-{mlflow.__version__}-empty.db"
+    template.write_bytes(b"not a database")
+    assert seed_new_store(f"sqlite:///{tmp_path / 'third.db'}?timeout=30")
+    assert schema(tmp_path / "third.db") == schema(own)
+    assert not list((tmp_path / "cache" / "gim-morl").glob("*.part")) and not list(tmp_path.glob("*timeout*"))
