@@ -44,17 +44,23 @@ def flat_params(cfg: DictConfig | Mapping[str, Any], prefix: str = "") -> dict[s
     return out
 
 
+def _sqlite_file(uri: str) -> Path | None:
+    """The database file a ``sqlite:///`` URI names (its query string left out); None for any other store."""
+    return Path(uri[len("sqlite:///") :].split("?", 1)[0]) if uri.startswith("sqlite:///") else None
+
+
 @contextmanager
 def _store_lock(uri: str) -> Iterator[None]:
     """For a SQLite store, one process at a time (MLflow migrates a new database's schema on first use, and two
     processes doing that at once leave one of them failing with an alembic error).  The lock file sits beside the
     database."""
-    if not uri.startswith("sqlite:///"):
+    db = _sqlite_file(uri)
+    if db is None:
         yield
         return
     import fcntl
 
-    lock = Path(uri[len("sqlite:///") :].split("?", 1)[0] + ".lock")
+    lock = db.with_name(db.name + ".lock")
     lock.parent.mkdir(parents=True, exist_ok=True)
     with open(lock, "w") as f:
         fcntl.flock(f, fcntl.LOCK_EX)
@@ -161,10 +167,8 @@ def seed_new_store(uri: str) -> bool:
     test suite makes hundreds); MLflow then adds its Default experiment on first use, as on a store it migrated
     itself.  Call it under :func:`_store_lock`.  Anything unexpected (an unwritable cache, a changed MLflow
     internal) leaves the store to MLflow; returns whether it seeded."""
-    if not uri.startswith("sqlite:///"):
-        return False
-    db = Path(uri[len("sqlite:///") :].split("?", 1)[0])  # sqlite:///x.db?timeout=30 names x.db
-    if db.is_file() and db.stat().st_size > 0:
+    db = _sqlite_file(uri)
+    if db is None or (db.is_file() and db.stat().st_size > 0):
         return False
     part = db.with_name(f"{db.name}.{os.getpid()}.part")
     try:
