@@ -7,7 +7,12 @@ the runs in ``times.csv`` alive then plus the ``--beside`` intervals (other sing
 
     python docs/data/core_time.py docs/data/reproduce-e11bef7/times.csv [--cores 2]
         [--beside 2026-12-20T01:06:30Z/2026-12-20T01:50:00Z ...] [--beside-runs runs/drift-8b2b7fb/startview ...]
-        [--paused capql:2026-12-20T00:06:44Z/2026-12-20T01:03:04Z ...]
+        [--paused capql:2026-12-20T00:06:44Z/2026-12-20T01:03:04Z ...] [--records docs/data/reproduce-e11bef7]
+
+``--records`` (the packed records' folder) splits each learner run's core time between its training and its
+test phase in proportion to their control steps (``episodes.csv``; one gradient step per control step in
+both) and prints what the runs would cost with no training at all: phase 1, the floors, the ceiling and the
+learners' test phases, a lower bound on the price of any budget with the same phase 1 and test phase.
 
 ``--beside-runs`` adds the finished runs of other runs folders (their ``mlflow.db``) as such intervals.
 """
@@ -46,6 +51,19 @@ def shared_core_seconds(
     return charged
 
 
+def test_share(train_steps: float, test_steps: float) -> float:
+    """The share of a run's time that its test phase took, by control steps (every step of a learner updates)."""
+    total = train_steps + test_steps
+    return test_steps / total if total else 1.0
+
+
+def _steps(records: Path, row) -> tuple[float, float]:
+    """(training, test) control steps of one phase-2 run, from its packed ``episodes.csv``."""
+    path = records / "morl" / row.scenario / row.group / row.method / f"seed{int(row.seed)}" / "episodes.csv"
+    e = pd.read_csv(path)
+    return float(e.length[e.phase == "train"].sum()), float(e.length[e.phase == "test"].sum())
+
+
 def _seconds(stamp: str) -> float:
     return datetime.fromisoformat(stamp.replace("Z", "+00:00")).timestamp()
 
@@ -57,6 +75,7 @@ def main() -> None:
     parser.add_argument("--beside", nargs="*", default=[], help="START/END in ISO time, one per other process")
     parser.add_argument("--beside-runs", nargs="*", default=[], help="other runs folders whose runs shared the cores")
     parser.add_argument("--paused", nargs="*", default=[], help="METHOD:START/END (METHOD or all): runs stopped then")
+    parser.add_argument("--records", help="the packed records: split the learners' time into training and test")
     args = parser.parse_args()
     t = pd.read_csv(args.times)
     runs = list(zip(t.start_ms / 1000, t.end_ms / 1000, strict=True))
@@ -80,6 +99,18 @@ def main() -> None:
         f"wall time summed over runs: {paper.wall_min.sum() / 60:.2f} h; core-hours, sharing counted: "
         f"{paper.core_min.sum() / 60:.2f}"
     )
+    if args.records:
+        morl = paper[paper.kind == "morl"].copy()
+        steps = [_steps(Path(args.records), r) for r in morl.itertuples()]
+        morl["test_core_min"] = [c * test_share(a, b) for c, (a, b) in zip(morl.core_min, steps, strict=True)]
+        per = morl.groupby(["method", "scenario"])[["core_min", "test_core_min"]].mean()
+        print("\nmean core-minutes per run, and its test phase's share:")
+        print(per.round(2).to_string())
+        no_training = paper[paper.kind != "morl"].core_min.sum() + morl.test_core_min.sum()
+        print(
+            f"these {len(paper)} runs with no training at all (phase 1, floors, ceiling, the learners' test "
+            f"phases): {no_training / 60:.2f} core-hours"
+        )
 
 
 if __name__ == "__main__":
