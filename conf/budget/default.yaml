@@ -1,6 +1,6 @@
 # @package _global_
-# the whole `make reproduce` within 12 core-hours on this 2-core machine (README: budgets and timings;
-# `gim bench price`).  budget=long is the one at which every learner beat both floors on TS stationary
+# every learner beats both floors on TS at it, both groups (the one-commit run of e11bef7); a whole `make
+# reproduce` costs about 19.5 core-hours on a 2-core machine here (README: budgets and timings; docs/results.md)
 budget:
   name: default
   bench_steps: 2000
