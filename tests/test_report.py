@@ -153,6 +153,30 @@ def test_a_group_without_runs_draws_nothing_and_the_figures_are_not_mostly_blank
         assert (grey < 245).mean() > 0.04, name  # drawn on, not mostly blank
 
 
+def test_training_curves_draw_only_the_scenarios_with_curves_in_the_group():
+    import io
+
+    from PIL import Image
+
+    from gim.evaluation.figures import training_curves_figure
+
+    rows = [
+        {"method": "gim_morl", "scenario": scen, "group": "stationary", "seed": seed, "episode": e, "ret": e - seed}
+        for scen in ("sar", "ts")
+        for seed in range(3)
+        for e in range(20)
+    ]
+    # RG has curves only in the other group: its panel is not drawn in this one
+    rows += [{**r, "scenario": "rg", "group": "nonstationary"} for r in rows[:20]]
+    labels = {"gim_morl": "GIM-MORL"}
+    two = Image.open(io.BytesIO(training_curves_figure(pd.DataFrame(rows), "stationary", ["gim_morl"], labels)))
+    one = Image.open(io.BytesIO(training_curves_figure(pd.DataFrame(rows), "nonstationary", ["gim_morl"], labels)))
+    # 0.6 + 4.2 in per panel at 110 dpi, cut to what is drawn: one panel is well under half of two's width
+    assert one.width < 0.6 * two.width and one.height == pytest.approx(two.height, rel=0.1)
+    grey = np.asarray(one.convert("L"))
+    assert (grey < 245).mean() > 0.04  # the one panel is drawn on, not an empty frame
+
+
 def test_report_on_an_empty_folder_is_one_line_exit_2(tmp_path):
     (tmp_path / "empty").mkdir()
     out = _report(tmp_path, tmp_path / "empty")

@@ -1,6 +1,6 @@
 # @package _global_
 # every learner beats both floors on TS at it, both groups (the one-commit run of e11bef7); a whole `make
-# reproduce` costs about 19.5 core-hours on a 2-core machine here (README: budgets and timings; docs/results.md)
+# reproduce` costs about 21 core-hours on the 2-core AMD EPYC VM of 2026-12-19 (README: budgets; docs/results.md)
 budget:
   name: default
   bench_steps: 2000
@@ -13,7 +13,7 @@ skill_learning:
   ddpg:
     buffer_size: 30000
 protocol:
-  train_episodes: 88     # the test phase (100 episodes, learning online) is over half a run's cost: see README
+  train_episodes: 88     # the test phase (100 episodes, learning online): 53 % of a learner's run on SAR and RG, 38-49 % on TS
   test_episodes: 10      # per test preference: the noise study (docs/results.md) asks for at least 10
   episodes_per_preference: 4   # 22 blocks: twice the explorer's 11 candidates, every TLO threshold trained
   eval_episodes: 1       # OLS's and TLO's value estimates: the last episode of each 4-episode block

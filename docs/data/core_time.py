@@ -12,7 +12,7 @@ the runs in ``times.csv`` alive then plus the ``--beside`` intervals (other sing
 ``--records`` (the packed records' folder) splits each learner run's core time between its training and its
 test phase in proportion to their control steps (``episodes.csv``; one gradient step per control step in
 both) and prints what the runs would cost with no training at all: phase 1, the floors, the ceiling and the
-learners' test phases, a lower bound on the price of any budget with the same phase 1 and test phase.
+learners' test phases: an estimate of the price of any budget with the same seeds, phase 1 and test phase.
 
 ``--beside-runs`` adds the finished runs of other runs folders (their ``mlflow.db``) as such intervals.
 """
@@ -51,7 +51,7 @@ def shared_core_seconds(
     return charged
 
 
-def test_share(train_steps: float, test_steps: float) -> float:
+def share_in_testing(train_steps: float, test_steps: float) -> float:
     """The share of a run's time that its test phase took, by control steps (every step of a learner updates)."""
     total = train_steps + test_steps
     return test_steps / total if total else 1.0
@@ -102,7 +102,7 @@ def main() -> None:
     if args.records:
         morl = paper[paper.kind == "morl"].copy()
         steps = [_steps(Path(args.records), r) for r in morl.itertuples()]
-        morl["test_core_min"] = [c * test_share(a, b) for c, (a, b) in zip(morl.core_min, steps, strict=True)]
+        morl["test_core_min"] = [c * share_in_testing(a, b) for c, (a, b) in zip(morl.core_min, steps, strict=True)]
         per = morl.groupby(["method", "scenario"])[["core_min", "test_core_min"]].mean()
         print("\nmean core-minutes per run, and its test phase's share:")
         print(per.round(2).to_string())

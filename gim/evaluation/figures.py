@@ -122,10 +122,10 @@ def _smooth(values: np.ndarray, window: int) -> np.ndarray:
 
 def training_curves_figure(curves: pd.DataFrame, group: str, methods: list[str], labels: dict) -> bytes:
     """Phase 2: each method's training return per episode scalarised with the mean test preference (moving mean
-    over 10), mean over seeds +- sd."""
+    over 10), mean over seeds +- sd; one panel per scenario with curves in ``group`` (none drawn empty)."""
     plt = _plt()
-    scens = report_scenarios(curves)
-    fig, axes = plt.subplots(1, len(scens), figsize=(13, 3.4), squeeze=False)
+    scens = group_scenarios(curves, group)
+    fig, axes = plt.subplots(1, len(scens), figsize=(0.6 + 4.2 * len(scens), 3.4), squeeze=False)
     for ax, scen in zip(axes[0], scens, strict=True):
         for k, m in enumerate(methods):
             part = curves[(curves.method == m) & (curves.scenario == scen) & (curves.group == group)]
@@ -139,9 +139,11 @@ def training_curves_figure(curves: pd.DataFrame, group: str, methods: list[str],
             _band(ax, table.columns.values, smooth, COLOURS[k % len(COLOURS)], f"{labels[m]} ({len(table)} seeds)")
         ax.set_title(f"{scenario_label(scen)} ({group})")
         ax.set_xlabel("training episode")
-        ax.set_ylabel("return at the mean test preference (moving mean of 10)", fontsize=8)
+        if ax is axes[0][0]:  # one label for the row: a label per panel runs into its left neighbour
+            ax.set_ylabel("return at the mean test preference\n(moving mean of 10)", fontsize=8)
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7)
+    fig.tight_layout()
     return _png(fig)
 
 
