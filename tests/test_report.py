@@ -173,8 +173,9 @@ def test_training_curves_draw_only_the_scenarios_with_curves_in_the_group():
     one = Image.open(io.BytesIO(training_curves_figure(pd.DataFrame(rows), "nonstationary", ["gim_morl"], labels)))
     # 0.6 + 4.2 in per panel at 110 dpi, cut to what is drawn: one panel is well under half of two's width
     assert one.width < 0.6 * two.width and one.height == pytest.approx(two.height, rel=0.1)
-    grey = np.asarray(one.convert("L"))
-    assert (grey < 245).mean() > 0.04  # the one panel is drawn on, not an empty frame
+    # the one panel holds GIM-MORL's curve: pixels of its line colour (#4c72b0), none in an empty frame
+    rgb = np.asarray(one.convert("RGB")).astype(int)
+    assert (np.abs(rgb - [76, 114, 176]).sum(axis=2) < 40).sum() > 200
 
 
 def test_report_on_an_empty_folder_is_one_line_exit_2(tmp_path):
