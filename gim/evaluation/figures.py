@@ -7,6 +7,7 @@ import io
 import numpy as np
 import pandas as pd
 
+from gim.evaluation.claims import GROUP_LABEL
 from gim.evaluation.records import report_scenarios, scenario_label
 from gim.skills.rewards import SKILL_NAMES
 
@@ -71,7 +72,7 @@ def median_reward_figure(df: pd.DataFrame, group: str, methods: list[str], prefs
             colour = COLOURS[k % len(COLOURS)]
             ax.errorbar(x, med.mean(axis=0), yerr=med.std(axis=0), fmt="o", capsize=3, color=colour, label=labels[m])
         ax.set_xticks(np.arange(len(prefs)), [f"P{i + 1}" for i in range(len(prefs))])
-        ax.set_title(f"{scenario_label(scen)} ({group}): mean median reward per preference, std bars")
+        ax.set_title(f"{scenario_label(scen)} ({GROUP_LABEL[group]}): mean median reward per preference, std bars")
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=8)
     return _png(fig)
@@ -100,7 +101,7 @@ def hypervolume_figure(df: pd.DataFrame, group: str, methods: list[str], labels:
     ax.set_xticks(np.arange(len(scens)), [scenario_label(s) for s in scens])
     ax.set_xlim(-0.5, len(scens) - 0.5)
     ax.set_ylabel("normalised hypervolume")
-    ax.set_title(f"Normalised hypervolume ({group})")
+    ax.set_title(f"Normalised hypervolume ({GROUP_LABEL[group]})")
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     return _png(fig)
 
@@ -137,7 +138,7 @@ def training_curves_figure(curves: pd.DataFrame, group: str, methods: list[str],
                 continue
             smooth = np.array([_smooth(r, 10) for r in table.values])
             _band(ax, table.columns.values, smooth, COLOURS[k % len(COLOURS)], f"{labels[m]} ({len(table)} seeds)")
-        ax.set_title(f"{scenario_label(scen)} ({group})")
+        ax.set_title(f"{scenario_label(scen)} ({GROUP_LABEL[group]})")
         ax.set_xlabel("training episode")
         if ax is axes[0][0]:  # one label for the row: a label per panel runs into its left neighbour
             ax.set_ylabel("return at the mean test preference\n(moving mean of 10)", fontsize=8)
