@@ -171,7 +171,7 @@ def test_training_curves_draw_only_the_scenarios_with_curves_in_the_group():
     labels = {"gim_morl": "GIM-MORL"}
     two = Image.open(io.BytesIO(training_curves_figure(pd.DataFrame(rows), "stationary", ["gim_morl"], labels)))
     one = Image.open(io.BytesIO(training_curves_figure(pd.DataFrame(rows), "nonstationary", ["gim_morl"], labels)))
-    # 0.6 + 4.2 in per panel at 110 dpi, cut to what is drawn: one panel is well under half of two's width
+    # 0.6 + 4.2 in per panel at 110 dpi, cut to what is drawn: one panel is under 0.6 of two's width
     assert one.width < 0.6 * two.width and one.height == pytest.approx(two.height, rel=0.1)
     # the one panel holds GIM-MORL's curve: pixels of its line colour (#4c72b0), none in an empty frame
     rgb = np.asarray(one.convert("RGB")).astype(int)
