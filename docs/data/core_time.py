@@ -10,7 +10,7 @@ the runs in ``times.csv`` alive then plus the ``--beside`` intervals (other sing
         [--paused capql:2026-12-20T00:06:44Z/2026-12-20T01:03:04Z ...] [--records docs/data/reproduce-e11bef7]
 
 ``--records`` (the packed records' folder) splits each learner run's core time between its training and its
-test phase in proportion to their control steps (``episodes.csv``; one gradient step per control step in
+test phase in proportion to their control steps (``summary.json``; one gradient step per control step in
 both) and prints what the runs would cost with no training at all: phase 1, the floors, the ceiling and the
 learners' test phases: an estimate of the price of any budget with the same seeds, phase 1 and test phase.
 
@@ -20,6 +20,7 @@ learners' test phases: an estimate of the price of any budget with the same seed
 from __future__ import annotations
 
 import argparse
+import json
 from datetime import datetime
 from pathlib import Path
 
@@ -58,10 +59,11 @@ def share_in_testing(train_steps: float, test_steps: float) -> float:
 
 
 def _steps(records: Path, row) -> tuple[float, float]:
-    """(training, test) control steps of one phase-2 run, from its packed ``episodes.csv``."""
-    path = records / "morl" / row.scenario / row.group / row.method / f"seed{int(row.seed)}" / "episodes.csv"
-    e = pd.read_csv(path)
-    return float(e.length[e.phase == "train"].sum()), float(e.length[e.phase == "test"].sum())
+    """(training, test) control steps of one phase-2 run: its own count, ``control_steps_used`` in its packed
+    ``summary.json`` (the sums of ``episodes.csv``'s lengths by phase)."""
+    path = records / "morl" / row.scenario / row.group / row.method / f"seed{int(row.seed)}" / "summary.json"
+    used = json.loads(path.read_text())["control_steps_used"]
+    return float(used.get("train", 0)), float(used.get("test", 0))
 
 
 def _seconds(stamp: str) -> float:
