@@ -36,7 +36,7 @@ CCW, CW = {"yaw_rate": 0.1}, {"yaw_rate": -0.1}
 def test_equal_forces_both_forward_and_moving():
     s = x(0.5, 0.5, 1, 1, rpm=0.5, **FWD)
     assert R.move_forward(s) == 1.0 and R.turn_right(s) == 0.0 and R.turn_left(s) == 0.0
-    assert R.move_backward(s) == 0.0 and R.quick_forward(s) == 0.0  # not faster than a plain move
+    assert R.move_backward(s) == 0.0 and R.quick_forward(s) == 0.5  # rewarded by its rpm from zero up
     assert R.quick_forward(x(0.9, 0.9, 1, 1, rpm=0.9, **FWD)) == 0.9
 
 
@@ -61,9 +61,18 @@ def test_a_quick_skill_is_faster_than_its_plain_one():
     assert R.move_forward(x(0.6, 0.6, 1, 1, rpm=0.6, **FWD)) == 1.0
     spin = x(0.2, 1.0, 1, 1, rpm=0.7, **CCW)
     assert R.turn_right(spin) == 0.0 and R.quick_turn_right(spin) == 0.7
-    pivot = x(0.0, 1.0, 1, 1, rpm=0.5, **CCW)  # one wheel still: a plain turn, not a quick one
+    pivot = x(0.0, 1.0, 1, 1, rpm=0.5, **CCW)  # one wheel still: the plain turn's corner pays a quick turn nothing
     assert R.turn_right(pivot) == 1.0 and R.quick_turn_right(pivot) == 0.0
-    assert R.quick_forward(x(0.5, 0.5, 1, 1, rpm=0.5, **FWD)) == 0.0
+    # quick forward is paid from zero up, and its episode succeeds only at a mean rpm no plain move may reach
+    slow = x(0.5, 0.5, 1, 1, rpm=0.5, **FWD)
+    assert R.quick_forward(slow) == 0.5 < R.quick_forward(fast)
+    qf = R.skill_by_name("quick_forward")
+    assert R.QUICK_SUCCESS > R.RPM_PLAIN_MAX and qf.threshold == R.QUICK_SUCCESS
+    assert not R.episode_succeeds(qf, [R.quick_forward(slow)] * 10)
+    assert not R.episode_succeeds(qf, [R.RPM_PLAIN_MAX] * 10) and R.episode_succeeds(qf, [0.7] * 10)
+    # a quick turn's rewarded steps are all above 0.6: a mean of 0.5 needs most of them
+    qtr = R.skill_by_name("quick_turn_right")
+    assert R.episode_succeeds(qtr, [0.7] * 8 + [0.0] * 2) and not R.episode_succeeds(qtr, [0.7] * 7 + [0.0] * 3)
 
 
 def test_turns_follow_the_table_as_written_and_must_turn():
@@ -80,11 +89,12 @@ def test_turns_follow_the_table_as_written_and_must_turn():
 
 def test_backward_skills():
     s = x(0.4, 0.45, -1, -1, rpm=0.25, **BACK)
-    assert R.move_backward(s) == 1.0 and R.quick_backward(s) == 0.0 and R.move_forward(s) == 0.0
+    assert R.move_backward(s) == 1.0 and R.quick_backward(s) == 0.25 and R.move_forward(s) == 0.0
+    assert R.quick_backward(x(0.4, 0.45, -1, -1, rpm=0.25, **FWD)) == 0.0  # must move backward
 
 
 def test_rpm_skills_scale_with_rpm():
-    for rpm in (0.65, 1.0):
+    for rpm in (0.3, 0.65, 1.0):
         assert R.quick_forward(x(1, 1, 1, 1, rpm=rpm, **FWD)) == rpm
         assert R.quick_backward(x(1, 1, -1, -1, rpm=rpm, **BACK)) == rpm
 
@@ -101,10 +111,16 @@ def test_bounce_back_must_move_away_from_the_obstacle():
 
 
 def test_turn_around_is_a_heading_change():
-    assert R.turn_around(x(0, 0, 1, 1, heading_change_deg=149)) == 0.0
+    assert R.turn_around(x(0, 0, 1, 1, heading_change_deg=0)) == 0.0
+    assert R.turn_around(x(0, 0, 1, 1, heading_change_deg=75)) == 0.5  # a share of the 150 degrees
+    assert R.turn_around(x(0, 0, 1, 1, heading_change_deg=149)) < 1.0
     assert R.turn_around(x(0, 0, 1, 1, heading_change_deg=150)) == 1.0
+    assert R.turn_around(x(0, 0, 1, 1, heading_change_deg=180)) == 1.0
     # the start obstacle in the other half of the view is no longer enough: standing still can show that
-    assert R.turn_around(x(0, 0, 1, 1, start_side=-1, obstacle_side=+1, heading_change_deg=10)) == 0.0
+    assert R.turn_around(x(0, 0, 1, 1, start_side=-1, obstacle_side=+1, heading_change_deg=0)) == 0.0
+    # a success needs a step at 1: a turn short of 150 degrees never succeeds
+    ta = R.skill_by_name("turn_around")
+    assert not R.episode_succeeds(ta, [R.turn_around(x(0, 0, 1, 1, heading_change_deg=d)) for d in range(0, 150, 10)])
     assert view_side(np.array([3, 10, 31]), 64) == -1 and view_side(np.array([31, 32]), 64) == 0
 
 
@@ -386,3 +402,21 @@ def test_the_behaviour_order_puts_alike_skills_side_by_side():
         abs(pos["quick_turn_right"] - pos["move_forward"]) <= 2
         and abs(pos["quick_turn_left"] - pos["move_forward"]) <= 2
     )
+
+
+def test_a_skills_run_begun_under_other_rewards_is_not_resumed(monkeypatch, tmp_path):
+    """The skill rewards' version is in the phase-1 config hash (a checkpoint of version 1 is refused) and in
+    the library's manifest."""
+    from gim import runs
+    from gim.skills import trainer
+
+    cfg = compose(["sampler=gime"])
+    now = trainer.config_hash(cfg)
+    monkeypatch.setattr(trainer, "SKILL_REWARDS_VERSION", 1)
+    before = trainer.config_hash(cfg)
+    assert before != now
+    with pytest.raises(UserError):
+        runs.check_same_config({"config_hash": before}, now, tmp_path)
+    assert R.SKILL_REWARDS_VERSION == 2
+    _, folder = _library(tmp_path)
+    assert json.loads((folder / "manifest.json").read_text())["skill_rewards_version"] == 2

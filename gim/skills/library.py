@@ -19,6 +19,7 @@ from torch import nn
 
 from gim import __version__
 from gim.errors import UserError
+from gim.skills.rewards import SKILL_REWARDS_VERSION
 
 MANIFEST = "manifest.json"
 WEIGHTS = "skills.safetensors"
@@ -142,6 +143,7 @@ class SkillLibrary:
             "network": {"kind": "ddpg-actor", "net_arch": list(net_arch), "activation": "relu", "output": "tanh"},
             "weights": {"file": WEIGHTS, "sha256": _sha256(weights)},
             "skills_sha256": skills_checksum(list(actors)),
+            "skill_rewards_version": SKILL_REWARDS_VERSION,
             "config": config,
             "metrics": metrics,
         }

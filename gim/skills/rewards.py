@@ -16,19 +16,27 @@ straight).  The project's precise definitions (README, "The skills"):
   its direction, a turn that force and a yaw change of at least ``YAW_MIN``
   per step of its sign;
 * a quick skill is faster than its plain one: a plain skill's mean wheel
-  speed is at most ``RPM_PLAIN_MAX``, a quick skill's reward is the rpm once
-  it is above ``RPM_PLAIN_MAX`` (0 below);
+  speed is at most ``RPM_PLAIN_MAX``.  Quick forward and quick backward are
+  rewarded by the rpm at a step with their plain skill's behaviour (the
+  table's reward, from zero up: its optimum, full equal force, is a corner of
+  the action box) and succeed at a mean of at least ``QUICK_SUCCESS``, a speed
+  no plain move may reach.  The quick turns are rewarded by the rpm only above
+  ``RPM_PLAIN_MAX`` (0 below; a mean of 0.5 succeeds): from zero up, the
+  pivot on one wheel, the plain turn's corner, pays 0.5 and holds the learner
+  (measured: docs/results.md, "Phase 1");
 * bounce back gives -1 at a step where a proximity sensor reads under ``tau``
   (0.3 m) or the nearest obstacle is not yet ``BOUNCE_GAIN`` farther than at
   the episode's start: it must move away from the obstacle;
-* turn around gives 1 at a step where the heading has turned by at least 150
-  degrees from the start (the obstacle faced at the start is then behind).
+* turn around's reward is the heading change from the start as a share of
+  150 degrees, 1 from 150 degrees on (the obstacle faced at the start is then
+  behind); one step at 1 is a success.
 
-Note: the table defines "turn right" as *more force on the right wheel* (and
-"turn left" as more on the left), which on a differential drive turns the
-robot counter-clockwise (yaw increasing).  It is followed here as written, and
-the yaw sign a turn needs is the one those forces give: "turn right" turns
-counter-clockwise, "turn left" clockwise.
+Skill rewards version 2 (``SKILL_REWARDS_VERSION``, in every phase-1 run's
+config hash and library manifest): version 1 rewarded quick forward and quick
+backward only above ``RPM_PLAIN_MAX`` and turn around only from 150 degrees.
+Those cliffs left learners that never reached the rewarded region with
+nothing to climb (the default libraries' failing quick forwards stood still
+or spun, their failing turn arounds turned 13-113 degrees).
 """
 
 from __future__ import annotations
@@ -46,6 +54,8 @@ V_MIN = 0.02  # m per control step (0.2 m/s): the least forward displacement tha
 YAW_MIN = 0.05  # rad per control step (0.5 rad/s): the least yaw change that is a turn
 RPM_PLAIN_MAX = 0.6  # a plain skill's mean wheel speed is at most this; the quick ones are rewarded by rpm
 BOUNCE_GAIN = 0.1  # m: bounce back must leave the nearest obstacle this much farther than at the start
+QUICK_SUCCESS = RPM_PLAIN_MAX + 0.05  # quick forward's and backward's evaluation episode succeeds at this mean
+SKILL_REWARDS_VERSION = 2  # 2: quick forward's and backward's rpm from zero up, turn around's share of the turn
 
 
 @dataclass(frozen=True)
@@ -112,17 +122,17 @@ def turn_left(x: SkillInput) -> float:
     return 1.0 if x.force_right < x.force_left and both(x, +1) and turning(x, -1) and plain(x) else 0.0
 
 
-def quick(x: SkillInput) -> bool:
-    """Faster than any plain skill may be: a mean wheel speed above ``RPM_PLAIN_MAX``."""
-    return x.rpm > RPM_PLAIN_MAX + 1e-12
-
-
 def quick_forward(x: SkillInput) -> float:
-    return x.rpm if forces_equal(x) and both(x, +1) and moving(x, +1) and quick(x) else 0.0
+    return x.rpm if forces_equal(x) and both(x, +1) and moving(x, +1) else 0.0
 
 
 def quick_backward(x: SkillInput) -> float:
-    return x.rpm if forces_equal(x) and both(x, -1) and moving(x, -1) and quick(x) else 0.0
+    return x.rpm if forces_equal(x) and both(x, -1) and moving(x, -1) else 0.0
+
+
+def quick(x: SkillInput) -> bool:
+    """Faster than any plain skill may be: a mean wheel speed above ``RPM_PLAIN_MAX``."""
+    return x.rpm > RPM_PLAIN_MAX + 1e-12
 
 
 def quick_turn_right(x: SkillInput) -> float:
@@ -140,7 +150,7 @@ def bounce_back(x: SkillInput, tau: float = TAU) -> float:
 
 
 def turn_around(x: SkillInput) -> float:
-    return 1.0 if x.heading_change_deg >= TURN_AROUND_DEG else 0.0
+    return min(1.0, max(0.0, x.heading_change_deg) / TURN_AROUND_DEG)
 
 
 @dataclass(frozen=True)
@@ -160,8 +170,8 @@ SKILLS: tuple[Skill, ...] = (
     Skill("move_backward", move_backward, 0.8),
     Skill("turn_right", turn_right, 0.8),
     Skill("turn_left", turn_left, 0.8),
-    Skill("quick_forward", quick_forward, 0.5),
-    Skill("quick_backward", quick_backward, 0.5),
+    Skill("quick_forward", quick_forward, QUICK_SUCCESS),
+    Skill("quick_backward", quick_backward, QUICK_SUCCESS),
     Skill("quick_turn_right", quick_turn_right, 0.5),
     Skill("quick_turn_left", quick_turn_left, 0.5),
     Skill("bounce_back", bounce_back, -0.2, starts_facing_obstacle=True),

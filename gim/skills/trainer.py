@@ -33,15 +33,17 @@ from gim.metrics import exploration_ratio, success_ratio_last_cycles
 from gim.runs import stream_seed
 from gim.skills.env import SkillEnv
 from gim.skills.library import SkillLibrary
-from gim.skills.rewards import SKILL_NAMES, SKILLS, episode_succeeds
+from gim.skills.rewards import SKILL_NAMES, SKILL_REWARDS_VERSION, SKILLS, episode_succeeds
 from gim.skills.samplers import make_sampler
 
 CHECKPOINT_FORMAT = 2  # 2: safetensors + JSON + npz (1 was SB3's pickled zips and buffers)
 
 
 def config_hash(cfg: DictConfig) -> str:
-    """Hash of the parts of the config that decide a skills run's results."""
-    return runs.config_hash(cfg, ("seed", "sampler", "env", "skill_learning"), drop=("env.nonstationary",))
+    """Hash of the parts of the config that decide a skills run's results, and the skill rewards' version (a run
+    begun under other rewards is not resumed)."""
+    keys = ("seed", "sampler", "env", "skill_learning")
+    return runs.config_hash(cfg, keys, drop=("env.nonstationary",), skill_rewards=str(SKILL_REWARDS_VERSION))
 
 
 def run_dir_for(cfg: DictConfig) -> Path:
