@@ -186,10 +186,10 @@ def test_skill_metrics_on_a_hand_computed_case():
     np.testing.assert_allclose(exploration_ratio([0, 1, 1, 1], 3), [0.25, 0.75, 0.0])
 
 
-def _library(tmp_path, obs=144):
+def _library(tmp_path, obs=144, seed=0):
     import gymnasium as gym
 
-    torch.manual_seed(0)
+    torch.manual_seed(seed)
     actors = {n: actor_network(obs, 4, [32, 16]) for n in R.SKILL_NAMES}
     space = gym.spaces.Box(0, 1, (obs,))
     act = gym.spaces.Box(-1, 1, (4,))
@@ -420,3 +420,18 @@ def test_a_skills_run_begun_under_other_rewards_is_not_resumed(monkeypatch, tmp_
     assert R.SKILL_REWARDS_VERSION == 2
     _, folder = _library(tmp_path)
     assert json.loads((folder / "manifest.json").read_text())["skill_rewards_version"] == 2
+
+
+def test_a_phase_2_run_hashes_the_weights_of_the_library_it_reads(tmp_path):
+    """A library retrained in place (under other skill rewards, say) does not pass for the one a finished
+    GIM-MORL run read; a method that reads no library keeps its hash."""
+    from gim.morl.protocol import _hash_of_run
+
+    cfg = compose(["method=gim_morl", f"skills={tmp_path / 'lib'}"])
+    _, folder = _library(tmp_path, seed=0)
+    first = _hash_of_run(cfg, SkillLibrary.load(folder))
+    _, folder = _library(tmp_path, seed=1)  # the same path, other weights
+    assert _hash_of_run(cfg, SkillLibrary.load(folder)) != first
+    _, folder = _library(tmp_path, seed=0)
+    assert _hash_of_run(cfg, SkillLibrary.load(folder)) == first
+    assert _hash_of_run(cfg) == _hash_of_run(cfg, None) != first

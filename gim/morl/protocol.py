@@ -84,7 +84,7 @@ def _run_protocol(cfg: DictConfig, validated, device: str, progress: bool) -> di
 
     cls, env, library = validated
     out = run_dir_for(cfg)
-    h = _hash_of_run(cfg)
+    h = _hash_of_run(cfg, library)
     ckpt = out / "checkpoint"
     if (out / "summary.json").is_file() and runs.read_state(ckpt).get("config_hash") == h:
         env.close()
@@ -183,9 +183,12 @@ def _check_block(method: str, phase: str, block: int, records: list, episodes: i
         raise RuntimeError(f"{method} returned {len(records)} episodes for {phase} block {block}; expected {episodes}")
 
 
-def _hash_of_run(cfg: DictConfig) -> str:
+def _hash_of_run(cfg: DictConfig, library=None) -> str:
+    """The run's config hash; a run that reads a skill library also hashes the library's weights (a library
+    retrained in place, under other skill rewards say, does not pass for the one the run read)."""
     keys = ("seed", "stationary", "scenario", "method", "protocol", "env", "compute")
-    return runs.config_hash(cfg, keys, skills=str(cfg.skills))
+    extra = {} if library is None else {"library_weights": str(library.manifest["weights"]["sha256"])}
+    return runs.config_hash(cfg, keys, skills=str(cfg.skills), **extra)
 
 
 def _row(phase: str, block: int, pref: np.ndarray, rec) -> dict:
