@@ -1,6 +1,6 @@
 # @package _global_
 # every learner beats both floors on TS at it, both groups (the one-commit run of e11bef7); a whole `make
-# reproduce` costs about 21 core-hours on the 2-core AMD EPYC VM of 2026-12-19 (README: budgets; docs/results.md)
+# reproduce` cost 20.3 core-hours on the 2-core AMD EPYC VM of 2026-12-19 (measured, e11bef7) (README: budgets; docs/results.md)
 budget:
   name: default
   bench_steps: 2000
