@@ -5,8 +5,9 @@
 
 A record is what the report and the resume read, and nothing else:
 - phase 1: ``skills/<sampler>/seed<k>/metrics.json`` and ``cycles.csv``, the library's ``check.json`` and
-  ``manifest.json``, and ``library.sha256`` (the weights' hash, to tell whether phase 1 run again on another
-  machine gave the same library);
+  ``manifest.json``, ``library.sha256`` (the weights' hash, to tell whether phase 1 run again on another
+  machine gave the same library), and ``checkpoint/state.json`` cut to its config hash (what makes phase 1
+  skip the run: a GIME seed is packed only once every run that reads its library has finished);
 - phase 2: ``morl/<scenario>/<group>/<method>/seed<k>/summary.json``, ``episodes.csv``, ``skill_choices.json``
   (GIM-MORL), ``config.yaml``, and ``checkpoint/state.json`` cut to its counters and ``config_hash`` (what makes
   the resume skip a finished run; the policies and replay buffers stay behind);
@@ -33,6 +34,9 @@ PHASE2 = ("summary.json", "episodes.csv", "skill_choices.json", "config.yaml")
 #: the resume reads to skip a finished run
 MARKER_KEYS = ("blocks_done", "protocol_episode", "bookkeeping_episodes", "mlflow_run_id", "config_hash")
 MARKER = "checkpoint/state.json"
+#: a finished phase-1 run's checkpoint state cut to what makes phase 1 skip it (its config hash, which holds the skill
+#: rewards' version from `487ef82` on): a library whose runs are all packed is not trained again on the next machine
+PHASE1_MARKER_KEYS = ("cycle_done", "config_hash", "mlflow_run_id")
 TIMES = "times.csv"
 FIELDS = ("run_id", "kind", "scenario", "group", "method", "sampler", "seed", "start_ms", "end_ms", "commit", "machine")
 
@@ -122,6 +126,11 @@ def pack(runs: str, dest: str) -> None:
         if d.parent.name == "gime" and not library_runs_done(src, d.name):
             continue
         n1 += sum(_copy_new(d / name, out / rel / name) for name in PHASE1)
+        if (d / MARKER).is_file() and not (out / rel / MARKER).exists():  # what phase 1's skip reads
+            state = json.loads((d / MARKER).read_text())
+            marker = {k: state[k] for k in PHASE1_MARKER_KEYS if k in state}
+            (out / rel / MARKER).parent.mkdir(parents=True, exist_ok=True)
+            (out / rel / MARKER).write_text(json.dumps({**marker, "records_only": True}, indent=1) + "\n")
         weights = d / "library" / "skills.safetensors"
         if weights.is_file() and not (out / rel / "library.sha256").exists():
             digest = hashlib.sha256(weights.read_bytes()).hexdigest()
@@ -174,7 +183,7 @@ def unpack(dest: str, runs: str, phase1: bool = False) -> None:
     if phase1:
         for f in sorted(src.glob("skills/*/seed*/metrics.json")):
             rel = f.parent.relative_to(src)
-            m += sum(_copy_new(f.parent / name, out / rel / name) for name in PHASE1)
+            m += sum(_copy_new(f.parent / name, out / rel / name) for name in (*PHASE1, MARKER))
     print(f"unpacked {n} phase-2 and {m} phase-1 files into {out}")
 
 
