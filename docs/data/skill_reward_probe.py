@@ -1,14 +1,15 @@
 """One skill's DDPG trained alone, as phase 1 trains it, then measured by the behaviour check's probe.
 
-Usage: python docs/data/skill_reward_probe.py SKILL VARIANT SEED [CYCLES]
+Usage: python docs/data/skill_reward_probe.py SKILL VARIANT SEED [CYCLES [OVERRIDE ...]]
 
 VARIANT names the skill rewards' version: ``v2`` (``gim.skills.rewards``, SKILL_REWARDS_VERSION 2), ``v1``
 (the version before it, written out below) or ``rpm0`` (the quick turns only: their rpm from zero up, measured
 and discarded).  Each cycle is phase 1's practice step (``episodes_per_cycle`` episodes of the default budget,
 the trainer's seeding); CYCLES (default 5) is about what one skill gets in a 40-cycle default run.  Prints one
 JSON line: the skill, variant, seed, cycles, the probe's medians and the check's verdict on this skill alone
-(the quick skills' criterion compares with the plain skill's rpm, which needs the whole library; a plain
-skill's rpm is at most RPM_PLAIN_MAX = 0.6).
+with the Hydra OVERRIDEs (e.g. ``skill_learning.ddpg.learning_rate=1e-4``) and the trained actor's mean
+|pre-tanh| on the 12 start observations.  The quick skills' criterion compares with the plain skill's rpm,
+which needs the whole library; a plain skill's rpm is at most RPM_PLAIN_MAX = 0.6.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import dataclasses
 import json
 import sys
 
+import numpy as np
 import torch
 
 from gim.config import compose
@@ -72,8 +74,8 @@ class OneSkill:
             return self.actor(torch.as_tensor(obs, dtype=torch.float32).reshape(1, -1)).numpy()[0]
 
 
-def main(name: str, variant: str, seed: int, cycles: int = 5) -> dict:
-    cfg = compose(["budget=default", f"seed={seed}"])
+def main(name: str, variant: str, seed: int, cycles: int = 5, overrides: tuple[str, ...] = ()) -> dict:
+    cfg = compose(["budget=default", f"seed={seed}", *overrides])
     device = configure_torch(cfg.compute)
     skill = R.skill_by_name(name)
     if variant in ("v1", "rpm0"):
@@ -92,12 +94,19 @@ def main(name: str, variant: str, seed: int, cycles: int = 5) -> dict:
         model.action_noise.reset()
         model.learn(total_timesteps=steps, reset_num_timesteps=False, progress_bar=False)
     b = probe(OneSkill(name, model.actor), name, dict(cfg.env), float(cfg.skill_learning.tau))
+    obs = []
+    for k in range(12):  # the actor's mean |pre-tanh| on the probe's start observations
+        o, _ = env.reset(seed=k)
+        obs.append(o)
+    with torch.no_grad():
+        pre = float(model.actor.mu[:-1](torch.as_tensor(np.array(obs), dtype=torch.float32)).abs().mean())
     env.close()
-    out = {"skill": name, "variant": variant, "seed": seed, "cycles": cycles, **dataclasses.asdict(b)}
+    out = {"skill": name, "variant": variant, "seed": seed, "cycles": cycles, "overrides": " ".join(overrides)}
+    out.update({**dataclasses.asdict(b), "pre_tanh_abs_mean": pre})
     return {k: (round(v, 4) if isinstance(v, float) else v) for k, v in out.items()}
 
 
 if __name__ == "__main__":
     torch.set_num_threads(1)
     a = sys.argv[1:]
-    print(json.dumps(main(a[0], a[1], int(a[2]), int(a[3]) if len(a) > 3 else 5)), flush=True)
+    print(json.dumps(main(a[0], a[1], int(a[2]), int(a[3]) if len(a) > 3 else 5, tuple(a[4:]))), flush=True)
