@@ -37,6 +37,12 @@ backward only above ``RPM_PLAIN_MAX`` and turn around only from 150 degrees.
 Those cliffs left learners that never reached the rewarded region with
 nothing to climb (the default libraries' failing quick forwards stood still
 or spun, their failing turn arounds turned 13-113 degrees).
+
+Note: the table defines "turn right" as *more force on the right wheel* (and
+"turn left" as more on the left), which on a differential drive turns the
+robot counter-clockwise (yaw increasing).  It is followed here as written, and
+the yaw sign a turn needs is the one those forces give: "turn right" turns
+counter-clockwise, "turn left" clockwise.
 """
 
 from __future__ import annotations
