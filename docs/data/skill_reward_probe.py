@@ -7,7 +7,8 @@ VARIANT names the skill rewards' version: ``v2`` (``gim.skills.rewards``, SKILL_
 and discarded).  Each cycle is phase 1's practice step (``episodes_per_cycle`` episodes of the default budget,
 the trainer's seeding); CYCLES (default 5) is about what one skill gets in a 40-cycle default run.  Prints one
 JSON line: the skill, variant, seed, cycles, the probe's medians and the check's verdict on this skill alone
-with the Hydra OVERRIDEs (e.g. ``skill_learning.ddpg.learning_rate=1e-4``) and the trained actor's mean
+with the Hydra OVERRIDEs (e.g. ``skill_learning.ddpg.learning_rate=1e-4``; ``actor_lr=1e-4`` sets the actor's
+rate alone, the critic keeping the config's) and the trained actor's mean
 |pre-tanh| on the 12 start observations.  The quick skills' criterion compares with the plain skill's rpm,
 which needs the whole library; a plain skill's rpm is at most RPM_PLAIN_MAX = 0.6.
 """
@@ -75,7 +76,8 @@ class OneSkill:
 
 
 def main(name: str, variant: str, seed: int, cycles: int = 5, overrides: tuple[str, ...] = ()) -> dict:
-    cfg = compose(["budget=default", f"seed={seed}", *overrides])
+    actor_lr = [float(o.split("=", 1)[1]) for o in overrides if o.startswith("actor_lr=")]
+    cfg = compose(["budget=default", f"seed={seed}", *(o for o in overrides if not o.startswith("actor_lr="))])
     device = configure_torch(cfg.compute)
     skill = R.skill_by_name(name)
     if variant in ("v1", "rpm0"):
@@ -85,6 +87,15 @@ def main(name: str, variant: str, seed: int, cycles: int = 5, overrides: tuple[s
     env = SkillEnv(skill, dict(cfg.env), float(cfg.skill_learning.tau))
     k = R.SKILL_NAMES.index(name)
     model = make_ddpg(SkillDDPG, env, cfg.skill_learning.ddpg, stream_seed(seed, k, 11), device, True)
+    if actor_lr:  # the original DDPG's split (actor 1e-4, critic 1e-3): SB3 sets one rate for both at each update
+        update = model._update_learning_rate
+
+        def split_rates(optimizers):
+            update(optimizers)
+            for group in model.actor.optimizer.param_groups:
+                group["lr"] = actor_lr[0]
+
+        model._update_learning_rate = split_rates
     steps = int(cfg.skill_learning.episodes_per_cycle) * int(cfg.env.sim.episode_steps)
     for c in range(cycles):
         env.arena.rebuild()
