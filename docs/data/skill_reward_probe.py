@@ -28,6 +28,7 @@ from gim.runs import stream_seed
 from gim.skills import rewards as R
 from gim.skills.check import probe
 from gim.skills.env import SkillEnv
+from gim.skills.trainer import practise
 
 
 def _v1_quick(plain_skill):
@@ -98,12 +99,7 @@ def main(name: str, variant: str, seed: int, cycles: int = 5, overrides: tuple[s
         model._update_learning_rate = split_rates
     steps = int(cfg.skill_learning.episodes_per_cycle) * int(cfg.env.sim.episode_steps)
     for c in range(cycles):
-        env.arena.rebuild()
-        model.set_random_seed(stream_seed(seed, c, 1))
-        model.env.seed(stream_seed(seed, c, 2))
-        model._last_obs = None
-        model.action_noise.reset()
-        model.learn(total_timesteps=steps, reset_num_timesteps=False, progress_bar=False)
+        practise(model, env, seed, c, steps)
     b = probe(OneSkill(name, model.actor), name, dict(cfg.env), float(cfg.skill_learning.tau))
     obs = []
     for k in range(12):  # the actor's mean |pre-tanh| on the probe's start observations

@@ -58,6 +58,16 @@ def validate(cfg: DictConfig) -> None:
             raise UserError(f"skill_learning.{key} must be at least 1 (got {s[key]})")
 
 
+def practise(model, env: SkillEnv, seed: int, cycle: int, steps: int) -> None:
+    """One skill's DDPG trains ``steps`` control steps in cycle ``cycle`` of run ``seed``, seeded by the cycle."""
+    env.arena.rebuild()  # same physics history from every checkpoint on
+    model.set_random_seed(stream_seed(seed, cycle, 1))  # global streams and the action space's
+    model.env.seed(stream_seed(seed, cycle, 2))
+    model._last_obs = None  # every cycle starts a fresh episode (resume-exact)
+    model.action_noise.reset()
+    model.learn(total_timesteps=steps, reset_num_timesteps=False, progress_bar=False)
+
+
 class SkillTrainer:
     """One phase-1 run: ten DDPGs, one sampler, the learning cycle and its checkpoints."""
 
@@ -136,14 +146,8 @@ class SkillTrainer:
     # -- the cycle ------------------------------------------------------
     def practise(self, cycle: int, skill: int) -> None:
         """Step 2: skill's DDPG trains for ``episodes_per_cycle`` episodes."""
-        model = self.models[skill]
-        self.envs[skill].arena.rebuild()  # same physics history from every checkpoint on
-        model.set_random_seed(stream_seed(self.seed, cycle, 1))  # global streams and the action space's
-        model.env.seed(stream_seed(self.seed, cycle, 2))
-        model._last_obs = None  # every cycle starts a fresh episode (resume-exact)
-        model.action_noise.reset()
         steps = int(self.cfg.skill_learning.episodes_per_cycle) * self.episode_steps
-        model.learn(total_timesteps=steps, reset_num_timesteps=False, progress_bar=False)
+        practise(self.models[skill], self.envs[skill], self.seed, cycle, steps)
 
     def evaluate(self, cycle: int) -> np.ndarray:
         """Step 3: every skill's success ratio over ``eval_episodes`` deterministic episodes."""
