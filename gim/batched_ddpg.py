@@ -137,6 +137,8 @@ class BatchedDDPG:
         shapes = {tuple(tuple(lin.weight.shape) for net in n for lin in net) for n in nets}
         if len(shapes) != 1:
             raise ValueError(f"batched DDPG needs learners of one shape, got {len(shapes)} shapes")
+        if any(getattr(m, "pre_tanh_penalty", 0.0) > 0 for m in models):
+            raise ValueError("batched DDPG computes DDPG's actor loss alone: no pre_tanh_penalty")
         first = models[0]
         for m in models[1:]:
             if (m.gamma, m.tau) != (first.gamma, first.tau):

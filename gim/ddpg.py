@@ -88,6 +88,10 @@ class LeanUpdate:
 
     def train(self, gradient_steps: int, batch_size: int = 100) -> None:
         if not self._lean():
+            if getattr(self, "pre_tanh_penalty", 0.0) > 0:
+                from gim.errors import UserError
+
+                raise UserError("ddpg.pre_tanh_penalty needs the lean update (compute.lean_update=true)")
             return super().train(gradient_steps, batch_size)
         self.policy.set_training_mode(True)
         self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
@@ -127,7 +131,13 @@ class LeanUpdate:
             # the actor's loss needs the critic's gradient with respect to the action only: its weights' gradients
             # would be thrown away by the next critic step's zero_grad(), so they are not computed
             with no_grad_for(critic_params):
-                actor_loss = -self.critic.q1_forward(d.observations, self.actor(d.observations)).mean()
+                penalty = getattr(self, "pre_tanh_penalty", 0.0)
+                if penalty > 0 and squashed:  # the actor's loss plus penalty * mean(pre-tanh ** 2)
+                    pre = self.actor.mu[:-1](self.actor.extract_features(d.observations, self.actor.features_extractor))
+                    actor_loss = -self.critic.q1_forward(d.observations, th.tanh(pre)).mean()
+                    actor_loss = actor_loss + penalty * pre.pow(2).mean()
+                else:
+                    actor_loss = -self.critic.q1_forward(d.observations, self.actor(d.observations)).mean()
                 self.actor.optimizer.zero_grad()
                 actor_loss.backward()
             self.actor.optimizer.step()
@@ -183,6 +193,17 @@ class LeanActing:
         if action_noise is not None:
             scaled_action = np.minimum(np.maximum(scaled_action + action_noise(), -1), 1)
         return low + (0.5 * (scaled_action + 1.0) * (high - low)), scaled_action
+
+
+def pre_tanh_abs_mean(model, observations: np.ndarray) -> float:
+    """The mean |pre-tanh output| of a DDPG actor (``mu`` without its last ``Tanh``) over ``observations``: near
+    0 the actor's gradient flows, above about 3 the tanh is saturated and the actor stops learning."""
+    import torch
+
+    mu = model.actor.mu
+    with torch.no_grad():
+        x = torch.as_tensor(observations, dtype=torch.float32, device=model.device).reshape(len(observations), -1)
+        return float(mu[:-1](x).abs().mean()) if len(observations) else float("nan")
 
 
 def mlp_forward(seq: nn.Sequential, x):
@@ -392,4 +413,5 @@ def make_ddpg(cls, env, ddpg, seed: int, device: str = "cpu", lean: bool = True,
     )
     model.set_logger(quiet_logger())
     model.lean_update = bool(lean)
+    model.pre_tanh_penalty = float(getattr(ddpg, "pre_tanh_penalty", 0.0))
     return model

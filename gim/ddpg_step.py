@@ -168,12 +168,20 @@ def ddpg_actor_grad(q):
     return th.full_like(q, -1.0 / q.numel())
 
 
+def pre_tanh_penalty_grad(pre, penalty: float):
+    """The gradient of ``penalty * mean(pre ** 2)`` at the actor's pre-tanh output ``pre``: ``2 penalty pre / n``
+    (``pre ** 2``'s backward, ``2 pre``, times the mean's ``1 / n`` and the factor)."""
+    return pre * (2.0 * penalty / pre.numel())
+
+
 def manual_ddpg_step(model, nets: tuple, d, critic_grad=ddpg_critic_grad, actor_grad=ddpg_actor_grad) -> None:
     """One DDPG gradient step (critic, actor, soft update) written out without autograd: the same products,
     element-wise operations and reductions, in the same order, as :class:`LeanUpdate`'s autograd path, so the
     same numbers (``tests/test_speed.py`` compares the parameters bit for bit, fused Adam and not).  The losses
     enter through their gradients at the critic's output: ``critic_grad(q, target)`` (DDPG's MSE by default)
-    and ``actor_grad(q)`` (DDPG's ``-mean Q``; TLO passes its thresholded objective's)."""
+    and ``actor_grad(q)`` (DDPG's ``-mean Q``; TLO passes its thresholded objective's).  A model whose
+    ``pre_tanh_penalty`` is above 0 adds that factor times the mean squared pre-tanh output to the actor's loss
+    (``ddpg.pre_tanh_penalty``: it keeps the tanh out of saturation, where its gradient vanishes)."""
     actor, actor_target, critic, critic_target = nets
     discounts = d.discounts if d.discounts is not None else model.gamma
     obs = d.observations
@@ -191,6 +199,9 @@ def manual_ddpg_step(model, nets: tuple, d, critic_grad=ddpg_critic_grad, actor_
         outs = _forward(critic, x)
         _, g = _backward(critic, x, outs, actor_grad(outs[-1]), weights=False)
         g = th.ops.aten.tanh_backward(g[:, obs.shape[1] :], action)
+        penalty = getattr(model, "pre_tanh_penalty", 0.0)
+        if penalty > 0:
+            g = g + pre_tanh_penalty_grad(a_outs[-1], penalty)
         grads, _ = _backward(actor, obs, a_outs, g, weights=True)
         _adam(model.actor.optimizer, grads)
         soft_update(target_pairs(model.policy), model.tau)

@@ -41,6 +41,7 @@ _DDPG = {
     "ou_dt": "positive",
     "ou_sigma": "non_negative",
     "ou_theta": "non_negative",
+    "pre_tanh_penalty": "non_negative",
     "tau": "open_fraction",
     "train_freq": "count1",
 }

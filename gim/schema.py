@@ -132,6 +132,7 @@ class DDPGConfig:
     ou_theta: float = 0.15
     ou_dt: float = 1.0  # the OU process's time step: one per control step, as in phase 2 (SB3's default is 1e-2)
     fused_adam: bool = True  # torch's fused Adam (the same algorithm in one kernel; rounding may differ)
+    pre_tanh_penalty: float = 0.0  # the actor's loss + this * mean(pre-tanh output ** 2); 0: DDPG's loss
 
 
 @dataclass
@@ -143,7 +144,9 @@ class SkillsConfig:
     eval_episodes: int = 3  # per skill, after every cycle
     last_cycles: int = 10  # success ratio averaged over the last cycles
     tau: float = 0.3  # m, bounce back's distance and the facing-obstacle start
-    ddpg: DDPGConfig = field(default_factory=DDPGConfig)
+    # the project's: a bound on the actors' pre-tanh output (DDPG's actor stalled in a corner of the action box,
+    # mean |pre-tanh| 11-34, standing still or spinning; docs/results.md, "Phase 1"); both samplers alike
+    ddpg: DDPGConfig = field(default_factory=lambda: DDPGConfig(pre_tanh_penalty=0.01))
 
 
 @dataclass

@@ -372,6 +372,26 @@ def test_the_behaviour_check_runs_on_a_trained_smoke_library(tmp_path, monkeypat
     assert summary["check"] == {n: r["passed"] for n, r in stored.items()}
     again = check_library(SkillLibrary.load(folder))
     assert again == stored  # seeded: the same poses, the same measurements
+    # each practised skill's actor's mean |pre-tanh| on the states it practised in; none for one never practised
+    pre = summary["pre_tanh"]
+    assert {n for n, v in pre.items() if v is None} == {n for n, e in summary["exploration"].items() if e == 0}
+    assert all(0 < v < 50 for v in pre.values() if v is not None)
+    assert json.loads((tmp_path / "skills/random/seed0/metrics.json").read_text())["pre_tanh"] == pre
+
+
+def test_phase_1s_actors_have_the_pre_tanh_bound_for_both_samplers_and_phase_2s_have_ddpgs_loss():
+    """The bound is phase 1's (``skill_learning.ddpg``, one node for GIME and random alike); phase 2's learners
+    keep DDPG's loss."""
+    from gim.ddpg import SkillDDPG, make_ddpg
+
+    for sampler in ("gime", "random"):
+        cfg = compose([f"sampler={sampler}", "budget=default"])
+        assert cfg.skill_learning.ddpg.pre_tanh_penalty == 0.01
+        env = SkillEnv(R.SKILLS[0])
+        assert make_ddpg(SkillDDPG, env, cfg.skill_learning.ddpg, 0).pre_tanh_penalty == 0.01
+        env.close()
+    for method in ("gim_morl", "im_morl", "ols", "tlo"):
+        assert compose([f"method={method}"]).method.ddpg.pre_tanh_penalty == 0.0
 
 
 def test_the_behaviour_order_puts_alike_skills_side_by_side():

@@ -443,3 +443,69 @@ def test_a_batched_learner_does_not_see_the_others_batches():
         results.append([p.clone() for p in batched.actor.params() + batched.critic.params()])
     assert all(torch.equal(a[0], b[0]) for a, b in zip(*results, strict=True))
     assert not all(torch.equal(a[1], b[1]) for a, b in zip(*results, strict=True))
+
+
+def _saturated(penalty: float, manual: bool = True):
+    """Phase 2's atomic learner on spaces only, its actor saturated (last bias +20: every pre-tanh output about
+    20, tanh's gradient about 1e-17) and ``pre_tanh_penalty`` set; 200 random transitions in its buffer."""
+    from gim.bench import box_env
+    from gim.ddpg import PolicyDDPG
+
+    d = compose(["method=im_morl", f"method.ddpg.pre_tanh_penalty={penalty}"]).method.ddpg
+    m = make_ddpg(PolicyDDPG, box_env(), d, 0)
+    m.manual_update = manual
+    with torch.no_grad():
+        m.actor.mu[-2].bias.fill_(20.0)
+        m.actor_target.mu[-2].bias.fill_(20.0)
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        o, o2 = rng.random((1, 144), dtype=np.float32), rng.random((1, 144), dtype=np.float32)
+        m.replay_buffer.add(o, o2, rng.uniform(-1, 1, (1, 4)), np.array([rng.normal()]), np.array([False]), [{}])
+    return m
+
+
+def _mean_abs_pre_tanh(m) -> float:
+    obs = torch.as_tensor(np.random.default_rng(1).random((64, 144), dtype=np.float32))
+    with torch.no_grad():
+        return float(m.actor.mu[:-1](obs).abs().mean())
+
+
+def test_the_pre_tanh_penalty_pulls_a_saturated_actor_back_and_ddpgs_loss_does_not():
+    """DDPG's loss reaches a saturated actor through tanh's vanishing gradient only: after 100 updates the
+    pre-tanh output is where it was.  The penalty (0.01 * mean pre-tanh ** 2) has gradient 0.02 pre / n there, so
+    Adam moves the last bias about lr (1e-3) per update towards 0: 100 updates take about 0.1 off, measurably."""
+    configure_torch(compose([]).compute)
+    plain, bounded = _saturated(0.0), _saturated(0.01)
+    before = _mean_abs_pre_tanh(plain)
+    assert before == pytest.approx(_mean_abs_pre_tanh(bounded)) and before > 19
+    for m in (plain, bounded):
+        np.random.seed(5)
+        m.train(100, 64)
+    assert abs(_mean_abs_pre_tanh(plain) - before) < 1e-3
+    assert _mean_abs_pre_tanh(bounded) < before - 0.05
+
+
+def test_the_written_out_pre_tanh_penalty_is_the_autograd_paths():
+    """The penalty's gradient written out (``2 penalty pre / n`` added at the pre-tanh output) against autograd's
+    on ``-mean Q + penalty * mean(pre ** 2)``: the same step within float32 rounding of a sum taken in another
+    order (not bit for bit: autograd accumulates the two branches' gradients itself)."""
+    configure_torch(compose([]).compute)
+    manual, autograd = _saturated(0.5), _saturated(0.5, manual=False)
+    with torch.no_grad():  # out of saturation, so both terms of the gradient count
+        for m in (manual, autograd):
+            m.actor.mu[-2].bias.fill_(0.5)
+    start = {k: v.clone() for k, v in manual.policy.state_dict().items()}
+    for m in (manual, autograd):
+        np.random.seed(5)
+        m.train(20, 64)
+    a, b = manual.policy.state_dict(), autograd.policy.state_dict()
+    assert max((a[k] - start[k]).abs().max().item() for k in a if k.startswith("actor.")) > 1e-3
+    for k in a:
+        assert torch.allclose(a[k], b[k], atol=1e-5), k
+
+
+def test_the_pre_tanh_penalty_needs_the_lean_update():
+    m = _saturated(0.01)
+    m.lean_update = False
+    with pytest.raises(UserError, match="pre_tanh_penalty needs the lean update"):
+        m.train(1, 64)

@@ -22,7 +22,7 @@ from stable_baselines3.common.torch_layers import create_mlp
 from stable_baselines3.td3.policies import TD3Policy
 from torch import nn
 
-from gim.ddpg import ActsFromTheStart, LeanActing, LeanUpdate
+from gim.ddpg import ActsFromTheStart, LeanActing, LeanUpdate, pre_tanh_abs_mean  # noqa: F401  (re-exported)
 from gim.envs.wrappers import scalarise
 from gim.skills.library import SkillLibrary
 
@@ -92,17 +92,6 @@ class SkillExecution(gym.Wrapper):
             info, skill=skill, skill_steps=steps, vector_reward=vector, discounted_vector_reward=discounted_vector
         )
         return obs, total, terminated, truncated, info
-
-
-def pre_tanh_abs_mean(model, observations: np.ndarray) -> float:
-    """The mean |pre-tanh output| of a DDPG actor (``mu`` without its last ``Tanh``) over ``observations``: near
-    0 the actor's gradient flows, above about 3 the tanh is saturated and the actor stops learning."""
-    import torch
-
-    mu = model.actor.mu
-    with torch.no_grad():
-        x = torch.as_tensor(observations, dtype=torch.float32, device=model.device).reshape(len(observations), -1)
-        return float(mu[:-1](x).abs().mean()) if len(observations) else float("nan")
 
 
 class HDDPG(LeanUpdate, ActsFromTheStart, LeanActing, DDPG):

@@ -27,7 +27,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from gim import runs
 from gim.checkpoint import load_model, load_state, model_files, save_model, save_state
-from gim.ddpg import SkillDDPG, configure_torch, make_ddpg
+from gim.ddpg import SkillDDPG, configure_torch, make_ddpg, pre_tanh_abs_mean
 from gim.errors import UserError
 from gim.metrics import exploration_ratio, success_ratio_last_cycles
 from gim.runs import stream_seed
@@ -66,6 +66,21 @@ def practise(model, env: SkillEnv, seed: int, cycle: int, steps: int) -> None:
     model._last_obs = None  # every cycle starts a fresh episode (resume-exact)
     model.action_noise.reset()
     model.learn(total_timesteps=steps, reset_num_timesteps=False, progress_bar=False)
+
+
+VISITED = 5000  # the most recent stored states :func:`visited_pre_tanh` reads
+
+
+def visited_pre_tanh(model, last: int = VISITED) -> float | None:
+    """The skill actor's mean |pre-tanh output| over the last ``last`` states of its replay buffer (the states it
+    practised in), or None when it holds none: near 0 the actor's gradient flows, above about 3 its tanh is
+    saturated and DDPG's loss no longer moves it (``ddpg.pre_tanh_penalty``)."""
+    buf = model.replay_buffer
+    size = buf.size()
+    if size == 0:
+        return None
+    idx = (buf.pos - 1 - np.arange(min(int(last), size))) % buf.buffer_size
+    return pre_tanh_abs_mean(model, buf.observations[idx, 0])
 
 
 class SkillTrainer:
@@ -217,6 +232,7 @@ class SkillTrainer:
                     bar.update(1)
             summary = self.summary()
             mlflow.log_metrics({f"final/{k}/{n}": v for k in ("success", "exploration") for n, v in summary[k].items()})
+            mlflow.log_metrics({f"final/pre_tanh/{n}": v for n, v in summary["pre_tanh"].items() if v is not None})
             lib = self.save_library(summary)
             check = self.check(lib)
             summary["check"] = {n: r["passed"] for n, r in check.items()}
@@ -228,7 +244,8 @@ class SkillTrainer:
         return summary
 
     def summary(self) -> dict:
-        """Success ratio over the last cycles and exploration ratio, per skill."""
+        """Success ratio over the last cycles, exploration ratio and the actor's mean |pre-tanh| on the states it
+        practised in (:func:`visited_pre_tanh`; None for a skill never practised), per skill."""
         success = np.array([[r[f"success/{n}"] for n in SKILL_NAMES] for r in self.rows])
         sampled = [r["skill"] for r in self.rows]
         last = success_ratio_last_cycles(success, int(self.cfg.skill_learning.last_cycles))
@@ -236,6 +253,7 @@ class SkillTrainer:
         return {
             "success": dict(zip(SKILL_NAMES, map(float, last), strict=True)),
             "exploration": dict(zip(SKILL_NAMES, map(float, expl), strict=True)),
+            "pre_tanh": {n: visited_pre_tanh(m) for n, m in zip(SKILL_NAMES, self.models, strict=True)},
         }
 
     def save_library(self, summary: dict) -> Path:
