@@ -181,7 +181,8 @@ def manual_ddpg_step(model, nets: tuple, d, critic_grad=ddpg_critic_grad, actor_
     enter through their gradients at the critic's output: ``critic_grad(q, target)`` (DDPG's MSE by default)
     and ``actor_grad(q)`` (DDPG's ``-mean Q``; TLO passes its thresholded objective's).  A model whose
     ``pre_tanh_penalty`` is above 0 adds that factor times the mean squared pre-tanh output to the actor's loss
-    (``ddpg.pre_tanh_penalty``: it keeps the tanh out of saturation, where its gradient vanishes)."""
+    (``ddpg.pre_tanh_penalty``: it keeps the tanh out of saturation, where its gradient vanishes); the autograd
+    path then gives the same step within float32 rounding, not bit for bit (it sums the two branches itself)."""
     actor, actor_target, critic, critic_target = nets
     discounts = d.discounts if d.discounts is not None else model.gamma
     obs = d.observations

@@ -101,7 +101,9 @@ class ComputeConfig:
 
     device: Device = Device.auto
     flush_denormal: bool = True  # subnormal floats flushed to 0 (about 11 % of a trained model's state was subnormal)
-    lean_update: bool = True  # gim.ddpg.LeanUpdate (bit-identical to SB3's update); false: SB3's own train()
+    # gim.ddpg.LeanUpdate (bit-identical to SB3's update at pre_tanh_penalty 0); false: SB3's own train() (DDPG's
+    # loss only: phase 1 then needs skill_learning.ddpg.pre_tanh_penalty=0)
+    lean_update: bool = True
 
 
 @dataclass

@@ -218,6 +218,16 @@ CASES = [
         "gim: error: scenario.hv_reference has 1 values for ts's 2 objectives",
     ),
     (
+        "the pre-tanh bound in phase 2",
+        ["morl", "run", "method=tlo", "method.ddpg.pre_tanh_penalty=0.01"],
+        "gim: error: method.ddpg.pre_tanh_penalty=0.01: the pre-tanh bound is phase 1's",
+    ),
+    (
+        "the pre-tanh bound on SB3's own update",
+        ["skills", "train", "compute.lean_update=false"],
+        "gim: error: skill_learning.ddpg.pre_tanh_penalty=0.01 needs the lean update",
+    ),
+    (
         "the removed update-rate key",
         ["morl", "run", "budget.atomic_train_freq=5"],
         "gim: error: unknown config key 'budget.atomic_train_freq'",

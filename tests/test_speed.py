@@ -447,7 +447,8 @@ def test_a_batched_learner_does_not_see_the_others_batches():
 
 def _saturated(penalty: float, manual: bool = True):
     """Phase 2's atomic learner on spaces only, its actor saturated (last bias +20: every pre-tanh output about
-    20, tanh's gradient about 1e-17) and ``pre_tanh_penalty`` set; 200 random transitions in its buffer."""
+    20, where float32's tanh is exactly 1 and its gradient 0) and ``pre_tanh_penalty`` set; 200 random
+    transitions in its buffer."""
     from gim.bench import box_env
     from gim.ddpg import PolicyDDPG
 

@@ -9,8 +9,10 @@ the trainer's seeding); CYCLES (default 5) is about what one skill gets in a 40-
 JSON line: the skill, variant, seed, cycles, the probe's medians and the check's verdict on this skill alone
 with the Hydra OVERRIDEs (e.g. ``skill_learning.ddpg.learning_rate=1e-4``; ``actor_lr=1e-4`` sets the actor's
 rate alone, the critic keeping the config's) and the trained actor's mean
-|pre-tanh| on the 12 start observations.  The quick skills' criterion compares with the plain skill's rpm,
-which needs the whole library; a plain skill's rpm is at most RPM_PLAIN_MAX = 0.6.
+|pre-tanh| on the 12 start observations.  Since commit ``d4b6944`` phase 1's default has the pre-tanh bound
+(``skill_learning.ddpg.pre_tanh_penalty=0.01``); the committed probe tables were measured before it, and
+``skill_learning.ddpg.pre_tanh_penalty=0`` reproduces them.  The quick skills' criterion compares with the plain
+skill's rpm, which needs the whole library; a plain skill's rpm is at most RPM_PLAIN_MAX = 0.6.
 """
 
 from __future__ import annotations

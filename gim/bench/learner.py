@@ -81,7 +81,7 @@ def bench_update(overrides: list[str], updates: int = 200) -> dict:
     from gim.ddpg import PolicyDDPG, make_ddpg, quiet_logger
     from gim.morl.methods.tlo import TLODDPG
 
-    cfg = compose(overrides)
+    cfg = compose([*overrides, "skill_learning.ddpg.pre_tanh_penalty=0"])  # DDPG's step, as SB3's side computes
     d = cfg.skill_learning.ddpg
     torch.set_num_threads(1)
     plain_cfg = dict(d)

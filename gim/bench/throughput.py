@@ -144,7 +144,8 @@ def bench_learning_step(overrides: list[str], repeats: int = 5) -> dict:
         method.close()
         return rate
 
-    sb3_phase1 = [*SB3_DEFAULTS, "skill_learning.ddpg.fused_adam=false"]
+    # SB3's train() has DDPG's loss only: its side runs without phase 1's pre-tanh bound
+    sb3_phase1 = [*SB3_DEFAULTS, "skill_learning.ddpg.fused_adam=false", "skill_learning.ddpg.pre_tanh_penalty=0"]
     sb3_phase2 = [*SB3_DEFAULTS, "method.ddpg.fused_adam=false"]
     kinds = (
         ("phase1", phase1, sb3_phase1),

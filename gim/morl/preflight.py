@@ -83,6 +83,19 @@ def check_requirements(cls) -> None:
         raise UserError(f"method={cls.name} needs {', '.join(lacking)}, which is not installed{how}")
 
 
+def check_learner(cfg: DictConfig) -> None:
+    """Refuse the actors' pre-tanh bound in phase 2 (one line): it is phase 1's (``skill_learning.ddpg``), and
+    HDDPG's critic over the skills and TLO's autograd path do not compute it, so phase 2 keeps DDPG's loss."""
+    from omegaconf import OmegaConf
+
+    penalty = OmegaConf.select(cfg, "method.ddpg.pre_tanh_penalty", default=0.0)
+    if penalty:
+        raise UserError(
+            f"method.ddpg.pre_tanh_penalty={penalty:g}: the pre-tanh bound is phase 1's "
+            "(skill_learning.ddpg.pre_tanh_penalty); phase 2's learners keep DDPG's loss (0)"
+        )
+
+
 def check_budget(cfg: DictConfig) -> None:
     """Refuse a protocol whose training blocks cannot serve every method's inner schedule (one line)."""
     from gim.morl.explorer import candidate_preferences
@@ -121,6 +134,7 @@ def validate(cfg: DictConfig, device: str | None = None):
     cls = method_class(cfg.method.name)
     check_requirements(cls)
     check_budget(cfg)
+    check_learner(cfg)
     env = make_env(cfg)
     try:
         n_objectives = env.unwrapped.reward_space.shape[0]
@@ -156,6 +170,7 @@ def sweep_preflight():
         cls = method_class(cfg.method.name)
         check_requirements(cls)
         check_budget(cfg)
+        check_learner(cfg)
         if cls.uses_skills and cfg.skills is not None and "${" not in str(cfg.skills):
             key = str(cfg.skills)
             if key not in loaded:

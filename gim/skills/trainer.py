@@ -56,6 +56,11 @@ def validate(cfg: DictConfig) -> None:
     for key in ("cycles", "episodes_per_cycle", "eval_episodes", "last_cycles"):
         if int(s[key]) < 1:
             raise UserError(f"skill_learning.{key} must be at least 1 (got {s[key]})")
+    if float(s.ddpg.pre_tanh_penalty) > 0 and not bool(cfg.compute.lean_update):
+        raise UserError(
+            f"skill_learning.ddpg.pre_tanh_penalty={float(s.ddpg.pre_tanh_penalty):g} needs the lean update "
+            "(SB3's own train() has DDPG's loss only): set compute.lean_update=true or the penalty to 0"
+        )
 
 
 def practise(model, env: SkillEnv, seed: int, cycle: int, steps: int) -> None:
