@@ -29,9 +29,10 @@ $(VENV)/.installed: pyproject.toml
 # already installed, is kept); pip where uv cannot be installed or fails
 deps = $(1) -m pip install -q uv && $(1) -m uv pip install -q --python $(1) -e "$(2)" || $(1) -m pip install -q -e "$(2)"
 
-# worksteal: an idle worker takes queued tests from a busy one, so the long tests do not finish on one worker alone
+# worksteal: an idle worker takes queued tests from a busy one, so the long tests do not finish on one worker alone;
+# the 15 slowest tests are listed at the end (where the suite's time goes, on this machine)
 test: install
-	$(BIN)/python -m pytest -n $(TEST_WORKERS) $(if $(filter 0,$(TEST_WORKERS)),,--dist worksteal)
+	$(BIN)/python -m pytest -n $(TEST_WORKERS) $(if $(filter 0,$(TEST_WORKERS)),,--dist worksteal) --durations=15
 
 # the optional extra (MORL-Baselines: CAPQL and its evaluation functions) in a virtual environment of its own
 # (it pulls wandb and cvxpy and pins an older pillow), and the tests that use it
