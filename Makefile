@@ -26,12 +26,16 @@ $(VENV)/.installed: pyproject.toml
 	touch $@
 
 # the rest of the dependencies through uv (pip's resolver took 114 s here, uv 13 s, for the same 137 packages; torch,
-# already installed, is kept); pip where uv cannot be installed or fails
-deps = $(1) -m pip install -q uv && $(1) -m uv pip install -q --python $(1) -e "$(2)" || $(1) -m pip install -q -e "$(2)"
+# already installed, is kept); pip where uv cannot be installed or fails.  --compile-bytecode: uv writes no .pyc by
+# default (pip does), and where PYTHONDONTWRITEBYTECODE is set (this machine, CI) Python never writes them, so every
+# process compiled mlflow, SB3, pandas and the rest from source: 15 s of CPU per `gim` process here, 7 s with them
+deps = $(1) -m pip install -q uv && $(1) -m uv pip install -q --compile-bytecode --python $(1) -e "$(2)" \
+	|| $(1) -m pip install -q -e "$(2)"
 
 # worksteal: an idle worker takes queued tests from a busy one, so the long tests do not finish on one worker alone;
 # the 15 slowest tests are listed at the end (where the suite's time goes, on this machine)
 test: install
+	$(BIN)/python -m compileall -q gim tests >/dev/null  # the project's own bytecode (an editable install has none)
 	$(BIN)/python -m pytest -n $(TEST_WORKERS) $(if $(filter 0,$(TEST_WORKERS)),,--dist worksteal) --durations=15
 
 # the optional extra (MORL-Baselines: CAPQL and its evaluation functions) in a virtual environment of its own

@@ -2,6 +2,8 @@
 written as JSON at the end.  CPU time moves less than wall time when other work shares the cores.
 
     CPU_DURATIONS=/tmp/durations.json PYTHONPATH=docs/data .venv/bin/python -m pytest -p cpu_durations -n 0 -q
+
+Under pytest-xdist (``-n 2``) each worker writes its own rows, to ``/tmp/durations.json.gw0`` and so on.
 """
 
 import json
@@ -27,5 +29,9 @@ def pytest_runtest_protocol(item, nextitem):
 
 
 def pytest_sessionfinish(session):
-    with open(os.environ.get("CPU_DURATIONS", "cpu_durations.json"), "w") as f:
+    path = os.environ.get("CPU_DURATIONS", "cpu_durations.json")
+    worker = os.environ.get("PYTEST_XDIST_WORKER")  # set in each pytest-xdist worker
+    if worker is None and getattr(session.config.option, "numprocesses", None):
+        return  # the xdist controller, which runs no test: its workers write the rows
+    with open(f"{path}.{worker}" if worker else path, "w") as f:
         json.dump(_rows, f)
