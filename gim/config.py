@@ -74,20 +74,34 @@ def scenario_schemas() -> dict[str, type[ScenarioConfig]]:
     return {name: scenario_class(name).config_cls for name in registry()}
 
 
+#: the (group, name, schema) entries last put into Hydra's ConfigStore, and the store they went into
+_registered: tuple[object, tuple] = (None, ())
+
+
 def register_configs() -> None:
-    """Put the schema into Hydra's ConfigStore (idempotent)."""
+    """Put the schema into Hydra's ConfigStore (idempotent).
+
+    Storing turns each dataclass into a config (about 0.1 s of CPU for them all, once per :func:`compose`), so the
+    entries are stored again only when they changed (a scenario or method registered since) or the store did.
+    """
+    global _registered
     from hydra.core.config_store import ConfigStore
 
+    entries = (
+        (None, "gim_schema", GimConfig),
+        ("method", "method_schema", MethodConfig),  # a method with no parameters of its own
+        ("scenario", "scenario_schema", ScenarioConfig),  # a scenario without parameters
+        *(("scenario", f"{name}_schema", schema) for name, schema in scenario_schemas().items()),
+        *(("method", f"{name}_schema", schema) for name, schema in method_schemas().items()),
+        ("sampler", "gime_schema", GimeSamplerConfig),
+        ("sampler", "random_schema", RandomSamplerConfig),
+    )
     cs = ConfigStore.instance()
-    cs.store(name="gim_schema", node=GimConfig)
-    cs.store(group="method", name="method_schema", node=MethodConfig)  # a method with no parameters of its own
-    cs.store(group="scenario", name="scenario_schema", node=ScenarioConfig)  # a scenario without parameters
-    for name, schema in scenario_schemas().items():
-        cs.store(group="scenario", name=f"{name}_schema", node=schema)
-    for name, schema in method_schemas().items():
-        cs.store(group="method", name=f"{name}_schema", node=schema)
-    cs.store(group="sampler", name="gime_schema", node=GimeSamplerConfig)
-    cs.store(group="sampler", name="random_schema", node=RandomSamplerConfig)
+    if _registered == (cs, entries) and "gim_schema.yaml" in cs.repo:
+        return
+    for group, name, schema in entries:
+        cs.store(group=group, name=name, node=schema)
+    _registered = (cs, entries)
 
 
 def _group_options(group: str) -> list[str]:

@@ -27,6 +27,49 @@ FAR_CORNERS = [
 ]
 
 
+#: the slowest tests, slowest first (20-65 s each on two idle cores, `make test`'s --durations): they start first,
+#: dealt in turn to the front of each pytest-xdist worker's share, so that the suite does not end on one of them
+#: while the other worker idles
+SLOW_FIRST = (
+    "test_signals.py::test_a_signal_kills_the_run_cleanly_and_it_resumes_exactly",
+    "test_skills.py::test_a_killed_run_resumes_to_the_same_library_and_metrics",
+    "test_fair_comparison.py::test_every_method_meets_the_same_layouts_and_spends_the_whole_training_budget",
+    "test_morl.py::test_a_killed_morl_run_resumes_to_the_same_results",
+    "test_report.py::test_each_report_links_the_runs_it_summarised_without_overwriting_an_earlier_link",
+    "test_skills.py::test_a_joblib_sweep_records_two_child_runs_under_one_parent",
+    "test_signals.py::test_a_second_writer_on_the_same_run_folder_is_refused_with_the_holders_pid",
+    "test_morl.py::test_a_submitit_local_sweep_records_both_runs",
+    "test_signals.py::test_a_full_disk_is_one_line_and_the_last_checkpoint_resumes_exactly",
+    "test_morl.py::test_a_morl_sweep_of_two_seeds_records_two_children_under_one_parent",
+    "test_slurm.py::test_a_smoke_sweep_runs_as_a_slurm_job_array_and_records_both_seeds",
+    "test_report.py::test_a_skills_run_logs_phase_1s_params_only",
+    "test_scenario_registry.py::test_a_new_scenario_runs_a_smoke_gim_morl_run_and_draws_its_zone",
+)
+
+
+def deal_slow_first(names: list[str], slow: tuple[str, ...], workers: int) -> list[int]:
+    """The order (indices into ``names``) that puts the tests named in ``slow`` (by substring, slowest first) at
+    the front of each worker's share, dealt in turn; the rest keep their order.
+
+    pytest-xdist's worksteal scheduler gives worker ``j`` of ``n`` the next ``remaining // (n - j)`` tests of the
+    collection, and an idle worker takes half of a busy one's queue from its end."""
+    rank = {i: next((r for r, s in enumerate(slow) if s in name), None) for i, name in enumerate(names)}
+    first = sorted((i for i in rank if rank[i] is not None), key=lambda i: (rank[i], i))
+    rest = iter(i for i in rank if rank[i] is None)
+    order, remaining = [], len(names)
+    for j in range(workers):
+        size = remaining // (workers - j)
+        share = first[j::workers][:size]
+        order += share + [next(rest) for _ in range(size - len(share))]
+        remaining -= size
+    return order
+
+
+def pytest_collection_modifyitems(config, items):
+    workers = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1"))  # set in each xdist worker: one order in all
+    items[:] = [items[i] for i in deal_slow_first([it.nodeid for it in items], SLOW_FIRST, workers)]
+
+
 @pytest.fixture(autouse=True, scope="session")
 def _sb3_logs_in_a_temporary_folder(tmp_path_factory):
     """Tests that build SB3 models directly get SB3's default logger; keep its folders out of /tmp."""

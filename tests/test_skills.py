@@ -358,6 +358,18 @@ def test_the_behaviour_check_fails_a_skill_that_stands_still_and_passes_one_that
     text = format_check(check)
     assert "move_forward" in text and "FAIL (forward >= 0.02 m/step)" in text
     assert text.splitlines()[-1] == f"{sum(r['passed'] for r in check.values())} of 10 skills pass"
+    # GIM-MORL's skill line is this check's order; a process keeps the check per library weights, so once turn
+    # right stands still (its weights changed in memory) the line is measured again and drops it
+    from gim.morl.methods.gim_morl import skill_line
+    from gim.skills.check import behaviour_order
+
+    cfg = compose(["method=gim_morl", "method.skill_order=behaviour"])
+    line = skill_line(cfg, lib)
+    assert line == behaviour_order(check) and "turn_right" in line and "move_forward" not in line
+    with torch.no_grad():
+        lib.actors["turn_right"][-2].bias.fill_(float(np.arctanh(-0.999)))  # zero force on every wheel
+    again = skill_line(cfg, lib)
+    assert "turn_right" not in again and again == behaviour_order(check_library(lib))
 
 
 def test_the_behaviour_check_runs_on_a_trained_smoke_library(tmp_path, monkeypatch):

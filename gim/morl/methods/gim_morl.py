@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import copy
+import hashlib
 import json
 from pathlib import Path
 
@@ -9,6 +11,22 @@ import numpy as np
 
 from gim.morl.hddpg import HDDPG, SkillCriticHDDPG, SkillExecution, pre_tanh_abs_mean
 from gim.morl.methods.im_morl import IMMORL
+
+
+#: the behaviour checks this process has made for skill lines, by library weights, device, env and tau: the check
+#: is deterministic, and a process that runs several GIM-MORL runs on one library (a sweep's worker, the tests)
+#: measures it once (2,400 control steps)
+_checks: dict[tuple, dict] = {}
+
+
+def library_digest(library) -> str:
+    """SHA-256 of the library's skill names and actor weights as they are in memory."""
+    h = hashlib.sha256()
+    for name in library.names:
+        for key, t in library.actors[name].state_dict().items():
+            h.update(f"{name}.{key}:{tuple(t.shape)}".encode())
+            h.update(t.detach().cpu().contiguous().numpy().tobytes())
+    return h.hexdigest()
 
 
 def skill_line(cfg, library) -> list[str]:
@@ -19,8 +37,13 @@ def skill_line(cfg, library) -> list[str]:
 
         from gim.skills.check import behaviour_order, check_library
 
-        env = OmegaConf.to_object(cfg.env)
-        return behaviour_order(check_library(library, env, float(cfg.skill_learning.tau)))
+        env, tau = OmegaConf.to_object(cfg.env), float(cfg.skill_learning.tau)
+        key = (library_digest(library), str(library.device), repr(env), tau)
+        if key not in _checks:
+            if len(_checks) >= 16:
+                _checks.clear()
+            _checks[key] = check_library(library, env, tau)
+        return behaviour_order(copy.deepcopy(_checks[key]))
     return list(library.names)
 
 
