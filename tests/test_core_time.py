@@ -7,7 +7,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "docs" / "data"))
 
-from core_time import share_in_testing, shared_core_seconds  # noqa: E402
+from core_time import log_intervals, share_in_testing, shared_core_seconds  # noqa: E402
 
 
 def test_each_run_is_charged_its_share_of_the_cores_and_nothing_while_stopped():
@@ -23,3 +23,25 @@ def test_each_run_is_charged_its_share_of_the_cores_and_nothing_while_stopped():
 def test_a_runs_test_share_is_its_share_of_the_control_steps():
     assert share_in_testing(13_200, 15_000) == pytest.approx(15_000 / 28_200)
     assert share_in_testing(0, 15_000) == 1.0 and share_in_testing(0, 0) == 1.0  # a floor or the ceiling: all test
+
+
+def test_the_logs_beside_and_paused_lines_become_intervals():
+    log = "\n".join(
+        [
+            "start 2026-12-20T17:00:00Z commit abc",
+            "beside 2026-12-20T17:00:00Z/2026-12-20T17:00:10Z short pytest runs in one process",
+            "beside-start 2026-12-20T17:01:00Z make test (two pytest workers)",
+            "seed 0 libraries-first exit 0 2026-12-20T17:01:30Z",
+            "beside-start 2026-12-20T17:01:40Z pack",
+            "beside-end 2026-12-20T17:01:50Z pack",
+            "beside-end 2026-12-20T17:02:00Z make test",
+            "paused-start 2026-12-20T17:03:00Z all: stopped for make test",
+            "paused-end 2026-12-20T17:03:30Z all: continued",
+            "paused 2026-12-20T17:04:00Z/2026-12-20T17:04:05Z capql: the machine's stop",
+        ]
+    )
+    t0 = 1_797_786_000.0  # 2026-12-20T17:00:00Z
+    beside, paused = log_intervals(log)
+    # the one-line form once; make test twice (its two workers); an end closes the open start of its label
+    assert [(a - t0, b - t0) for a, b in beside] == [(0, 10), (100, 110), (60, 120), (60, 120)]
+    assert [(w, a - t0, b - t0) for w, a, b in paused] == [("all", 180, 210), ("capql", 240, 245)]

@@ -8,6 +8,7 @@ the runs in ``times.csv`` alive then plus the ``--beside`` intervals (other sing
     python docs/data/core_time.py docs/data/reproduce-e11bef7/times.csv [--cores 2]
         [--beside 2026-12-20T01:06:30Z/2026-12-20T01:50:00Z ...] [--beside-runs runs/drift-8b2b7fb/startview ...]
         [--paused capql:2026-12-20T00:06:44Z/2026-12-20T01:03:04Z ...] [--records docs/data/reproduce-e11bef7]
+        [--log docs/data/reproduce-d4b6944/times-log.txt]
 
 ``--records`` (the packed records' folder) splits each learner run's core time between its training and its
 test phase in proportion to their control steps (``summary.json``; one gradient step per control step in
@@ -52,6 +53,47 @@ def shared_core_seconds(
     return charged
 
 
+def log_intervals(text: str) -> tuple[list[tuple[float, float]], list[tuple[str, float, float]]]:
+    """The work beside the run and the stops that a run's ``times.txt`` logs: (beside intervals, (who, start,
+    end) pauses), times in seconds.
+
+    Lines: ``beside START/END label`` and ``paused START/END who: label`` (one interval each), or
+    ``beside-start TIME label`` ... ``beside-end TIME`` and ``paused-start TIME who: label`` ... ``paused-end TIME``
+    (an end closes the earliest open start of its kind whose label begins with the end's label).  A beside interval whose label starts with
+    ``make test`` or ``pytest`` counts twice: the suite's two pytest-xdist workers, as they ran here.  Other lines
+    (the jobs' own) are ignored.
+    """
+    beside, paused, open_beside, open_paused = [], [], [], []
+
+    def times(word: str) -> tuple[float, float]:
+        a, b = word.split("/")
+        return _seconds(a), _seconds(b)
+
+    def processes(label: str) -> int:
+        return 2 if label.startswith(("make test", "pytest")) else 1
+
+    for line in text.splitlines():
+        kind, _, rest = line.partition(" ")
+        stamp, _, label = rest.partition(" ")
+        if kind == "beside":
+            beside += [times(stamp)] * processes(label)
+        elif kind == "paused":
+            paused.append((label.partition(":")[0], *times(stamp)))
+        elif kind == "beside-start":
+            open_beside.append((label, _seconds(stamp)))
+        elif kind == "beside-end":
+            match = next((k for k, (lab, _) in enumerate(open_beside) if lab.startswith(label)), 0)
+            if open_beside:
+                lab, start = open_beside.pop(match)
+                beside += [(start, _seconds(stamp))] * processes(lab)
+        elif kind == "paused-start":
+            open_paused.append((label.partition(":")[0], _seconds(stamp)))
+        elif kind == "paused-end" and open_paused:
+            who, start = open_paused.pop(0)
+            paused.append((who, start, _seconds(stamp)))
+    return beside, paused
+
+
 def share_in_testing(train_steps: float, test_steps: float) -> float:
     """The share of a run's time that its test phase took, by control steps (every step of a learner updates)."""
     total = train_steps + test_steps
@@ -78,18 +120,23 @@ def main() -> None:
     parser.add_argument("--beside-runs", nargs="*", default=[], help="other runs folders whose runs shared the cores")
     parser.add_argument("--paused", nargs="*", default=[], help="METHOD:START/END (METHOD or all): runs stopped then")
     parser.add_argument("--records", help="the packed records: split the learners' time into training and test")
+    parser.add_argument("--log", help="the run's times.txt: its beside and paused intervals (log_intervals)")
     args = parser.parse_args()
     t = pd.read_csv(args.times)
     runs = list(zip(t.start_ms / 1000, t.end_ms / 1000, strict=True))
     beside = [tuple(_seconds(s) for s in pair.split("/")) for pair in args.beside]
     for folder in args.beside_runs:
         beside += [(r["start_ms"] / 1000, r["end_ms"] / 1000) for r in _times(Path(folder))]
-    paused = []
+    stops = []
     for item in args.paused:
         method, _, span = item.partition(":")
-        start, end = (_seconds(s) for s in span.split("/"))
-        who = {i for i, m in enumerate(t.method.fillna("")) if method == "all" or m == method}
-        paused.append((who, start, end))
+        stops.append((method, *(_seconds(s) for s in span.split("/"))))
+    if args.log:
+        logged_beside, logged_stops = log_intervals(Path(args.log).read_text())
+        beside += logged_beside
+        stops += logged_stops
+    methods = t.method.fillna("")
+    paused = [({i for i, m in enumerate(methods) if who in ("all", m)}, a, b) for who, a, b in stops]
     t["wall_min"] = (t.end_ms - t.start_ms) / 60000
     t["core_min"] = [s / 60 for s in shared_core_seconds(runs, beside, args.cores, paused)]
     t["method"] = t.method.fillna("phase 1 (" + t.sampler.fillna("") + ")")
