@@ -35,7 +35,7 @@ deps = $(1) -m pip install -q uv && $(1) -m uv pip install -q --compile-bytecode
 # worksteal: an idle worker takes queued tests from a busy one, so the long tests do not finish on one worker alone;
 # the 15 slowest tests are listed at the end (where the suite's time goes, on this machine)
 test: install
-	$(BIN)/python -m compileall -q gim tests >/dev/null  # the project's own bytecode (an editable install has none)
+	$(BIN)/python -m compileall -q gim  # the project's own bytecode (an editable install has none; silent when fine)
 	$(BIN)/python -m pytest -n $(TEST_WORKERS) $(if $(filter 0,$(TEST_WORKERS)),,--dist worksteal) --durations=15
 
 # the optional extra (MORL-Baselines: CAPQL and its evaluation functions) in a virtual environment of its own

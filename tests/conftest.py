@@ -55,18 +55,21 @@ def deal_slow_first(names: list[str], slow: tuple[str, ...], workers: int) -> li
     collection, and an idle worker takes half of a busy one's queue from its end."""
     rank = {i: next((r for r, s in enumerate(slow) if s in name), None) for i, name in enumerate(names)}
     first = sorted((i for i in rank if rank[i] is not None), key=lambda i: (rank[i], i))
-    rest = iter(i for i in rank if rank[i] is None)
+    rest = [i for i in rank if rank[i] is None]
     order, remaining = [], len(names)
     for j in range(workers):
         size = remaining // (workers - j)
-        share = first[j::workers][:size]
-        order += share + [next(rest) for _ in range(size - len(share))]
-        remaining -= size
-    return order
+        share = first[j::workers]
+        take = max(0, size - len(share))
+        order += share + rest[:take]
+        rest = rest[take:]
+        remaining -= len(share) + take
+    return order + rest
 
 
 def pytest_collection_modifyitems(config, items):
-    workers = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1"))  # set in each xdist worker: one order in all
+    # each xdist worker collects, and all must hold one order: a function of the node ids and the worker count
+    workers = int(getattr(config, "workerinput", {}).get("workercount", 1))
     items[:] = [items[i] for i in deal_slow_first([it.nodeid for it in items], SLOW_FIRST, workers)]
 
 

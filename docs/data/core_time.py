@@ -59,7 +59,8 @@ def log_intervals(text: str) -> tuple[list[tuple[float, float]], list[tuple[str,
 
     Lines: ``beside START/END label`` and ``paused START/END who: label`` (one interval each), or
     ``beside-start TIME label`` ... ``beside-end TIME`` and ``paused-start TIME who: label`` ... ``paused-end TIME``
-    (an end closes the earliest open start of its kind whose label begins with the end's label).  A beside interval whose label starts with
+    (a ``beside-end`` closes the earliest open start whose label begins with its own, a ``paused-end`` the earliest
+    open pause of its ``who``; an end with none open is an error).  A beside interval whose label starts with
     ``make test`` or ``pytest`` counts twice: the suite's two pytest-xdist workers, as they ran here.  Other lines
     (the jobs' own) are ignored.
     """
@@ -82,14 +83,19 @@ def log_intervals(text: str) -> tuple[list[tuple[float, float]], list[tuple[str,
         elif kind == "beside-start":
             open_beside.append((label, _seconds(stamp)))
         elif kind == "beside-end":
-            match = next((k for k, (lab, _) in enumerate(open_beside) if lab.startswith(label)), 0)
-            if open_beside:
-                lab, start = open_beside.pop(match)
-                beside += [(start, _seconds(stamp))] * processes(lab)
+            match = next((k for k, (lab, _) in enumerate(open_beside) if lab.startswith(label)), None)
+            if match is None:
+                raise ValueError(f"{line!r} ends no open beside interval")
+            lab, start = open_beside.pop(match)
+            beside += [(start, _seconds(stamp))] * processes(lab)
         elif kind == "paused-start":
             open_paused.append((label.partition(":")[0], _seconds(stamp)))
-        elif kind == "paused-end" and open_paused:
-            who, start = open_paused.pop(0)
+        elif kind == "paused-end":
+            who = label.partition(":")[0]
+            match = next((k for k, (w, _) in enumerate(open_paused) if w == who), None)
+            if match is None:
+                raise ValueError(f"{line!r} ends no open pause of {who!r}")
+            who, start = open_paused.pop(match)
             paused.append((who, start, _seconds(stamp)))
     return beside, paused
 
