@@ -35,15 +35,14 @@ SLOW_FIRST = (
     "test_skills.py::test_a_killed_run_resumes_to_the_same_library_and_metrics",
     "test_fair_comparison.py::test_every_method_meets_the_same_layouts_and_spends_the_whole_training_budget",
     "test_morl.py::test_a_killed_morl_run_resumes_to_the_same_results",
-    "test_report.py::test_each_report_links_the_runs_it_summarised_without_overwriting_an_earlier_link",
     "test_skills.py::test_a_joblib_sweep_records_two_child_runs_under_one_parent",
     "test_signals.py::test_a_second_writer_on_the_same_run_folder_is_refused_with_the_holders_pid",
     "test_morl.py::test_a_submitit_local_sweep_records_both_runs",
     "test_signals.py::test_a_full_disk_is_one_line_and_the_last_checkpoint_resumes_exactly",
     "test_morl.py::test_a_morl_sweep_of_two_seeds_records_two_children_under_one_parent",
     "test_slurm.py::test_a_smoke_sweep_runs_as_a_slurm_job_array_and_records_both_seeds",
-    "test_report.py::test_a_skills_run_logs_phase_1s_params_only",
     "test_scenario_registry.py::test_a_new_scenario_runs_a_smoke_gim_morl_run_and_draws_its_zone",
+    "test_lifelong.py::test_a_smoke_lifelong_run_starts_phase_2_after_the_objects_appear_and_never_before",
 )
 
 
@@ -150,6 +149,39 @@ def run_cli(monkeypatch, capsys, *args):
 
 
 GIM_CLI = (sys.executable, "-m", "gim.cli")  # the CLI as a subprocess, with this interpreter
+
+
+def gim_in_process(*args: str, env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
+    """``gim ARGS`` in this process, answered as ``subprocess.run(GIM_CLI + ARGS, capture_output=True)`` would be
+    (exit code, stdout, stderr), with ``env``'s variables set for the call.  For the tests whose subject is what
+    a command writes, not its process: a fresh interpreter's imports (torch, SB3, MLflow: seconds of CPU) are
+    skipped.  Error lines and exit codes stay tested on real subprocesses elsewhere."""
+    import contextlib
+    import io
+    import signal
+
+    from gim import cli
+
+    saved_env = {k: os.environ.get(k) for k in env or {}}
+    saved_argv, handlers = sys.argv, {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    out, err, code = io.StringIO(), io.StringIO(), 0
+    os.environ.update(env or {})
+    sys.argv = ["gim", *args]
+    try:
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            cli.main()
+    except SystemExit as exc:
+        code = exc.code or 0
+    finally:
+        sys.argv = saved_argv
+        for s, h in handlers.items():
+            signal.signal(s, h)
+        for k, v in saved_env.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+    return subprocess.CompletedProcess(["gim", *args], code, out.getvalue(), err.getvalue())
 
 
 def run_sweep(tmp_path, *args, timeout=300):

@@ -22,7 +22,7 @@ from gim.morl.protocol import preference_schedule, run_protocol
 from gim.morl.rfpb import PolicyStore, Steppingstone, bootstrap, fuzzy_membership, memberships, robustness
 from gim.skills.rewards import SKILL_NAMES
 
-from conftest import GIM_CLI, constant_library, run_sweep
+from conftest import GIM_CLI, constant_library, gim_in_process, run_sweep
 
 LOW, MED, HIGH = 0, 1, 2
 
@@ -181,17 +181,13 @@ def test_the_test_schedule_is_the_paper_table_in_order():
 def test_bad_morl_input_is_one_line_exit_2_and_leaves_nothing(tmp_path, override, message):
     constant_library(tmp_path)
     runs = tmp_path / "runs"
-    cmd = [
-        *GIM_CLI,
-        "morl",
-        "run",
-        "scenario=ts",
-        "method=gim_morl",
-        f"skills={tmp_path / 'lib'}",
-        f"runs_dir={runs}",
-        override,
-    ]
-    out = subprocess.run(cmd, capture_output=True, text=True, env=dict(os.environ, MLFLOW_TRACKING_URI=""))
+    args = ["morl", "run", "scenario=ts", "method=gim_morl", f"skills={tmp_path / 'lib'}", f"runs_dir={runs}", override]
+    if override.startswith("method="):  # the command as a user runs it: a fresh process, its whole stderr
+        out = subprocess.run(
+            [*GIM_CLI, *args], capture_output=True, text=True, env=dict(os.environ, MLFLOW_TRACKING_URI="")
+        )
+    else:  # the checks after the method's imports, in this process (a subprocess would import torch and SB3 again)
+        out = gim_in_process(*args, env={"MLFLOW_TRACKING_URI": ""})
     assert out.returncode == 2
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(message)

@@ -11,7 +11,7 @@ import pytest
 from gim.config import PAPER_TEST_PREFERENCES
 from gim.skills.rewards import SKILL_NAMES
 
-from conftest import GIM_CLI
+from conftest import GIM_CLI, gim_in_process
 
 PREFS = PAPER_TEST_PREFERENCES  # synthetic records carry the paper's ten test preferences
 
@@ -70,24 +70,14 @@ def _write_records(
                     )
 
 
-def _report(tmp_path, runs, *extra):
-    env = dict(os.environ, MLFLOW_TRACKING_URI=f"sqlite:///{tmp_path}/mlflow.db")
-    return subprocess.run(
-        [
-            *GIM_CLI,
-            "report",
-            "--runs",
-            str(runs),
-            "--out",
-            str(tmp_path / "out"),
-            f"runs_dir={tmp_path}",
-            *extra,
-        ],
-        capture_output=True,
-        text=True,
-        env=env,
-        timeout=300,
-    )
+def _report(tmp_path, runs, *extra, process=False):
+    """``gim report --runs RUNS --out TMP/out`` against TMP's own MLflow store: in this process, or with
+    ``process`` as a subprocess (the tests of its error line and exit code)."""
+    args = ["report", "--runs", str(runs), "--out", str(tmp_path / "out"), f"runs_dir={tmp_path}", *extra]
+    env = {"MLFLOW_TRACKING_URI": f"sqlite:///{tmp_path}/mlflow.db"}
+    if not process:
+        return gim_in_process(*args, env=env)
+    return subprocess.run([*GIM_CLI, *args], capture_output=True, text=True, env=dict(os.environ, **env), timeout=300)
 
 
 def test_report_writes_both_files_with_every_figure_and_table(tmp_path):
@@ -180,7 +170,7 @@ def test_training_curves_draw_only_the_scenarios_with_curves_in_the_group():
 
 def test_report_on_an_empty_folder_is_one_line_exit_2(tmp_path):
     (tmp_path / "empty").mkdir()
-    out = _report(tmp_path, tmp_path / "empty")
+    out = _report(tmp_path, tmp_path / "empty", process=True)
     assert out.returncode == 2
     assert out.stderr.strip().splitlines() == [
         f"gim: error: no records under {tmp_path / 'empty'}: run 'gim skills train' and 'gim morl run' "
@@ -202,7 +192,7 @@ def test_an_unreadable_record_is_refused_by_name_and_the_report_still_builds(tmp
 
 @pytest.mark.parametrize("name", ["nsga"])
 def test_report_rejects_an_unknown_compared_method(tmp_path, name):
-    out = _report(tmp_path, tmp_path, "--compare", name)
+    out = _report(tmp_path, tmp_path, "--compare", name, process=True)
     assert out.returncode == 2
     assert (
         out.stderr.strip()
@@ -284,14 +274,9 @@ def test_each_report_links_the_runs_it_summarised_without_overwriting_an_earlier
 
     from gim.metrics import front_metrics
 
-    env = dict(os.environ, MLFLOW_TRACKING_URI=f"sqlite:///{tmp_path}/mlflow.db")
+    env = {"MLFLOW_TRACKING_URI": f"sqlite:///{tmp_path}/mlflow.db"}
     for seed in (0, 1):
-        done = subprocess.run(
-            [*GIM_CLI, "morl", "run", "method=random_actions", f"seed={seed}", f"runs_dir={tmp_path}"],
-            capture_output=True,
-            text=True,
-            env=env,
-        )
+        done = gim_in_process("morl", "run", "method=random_actions", f"seed={seed}", f"runs_dir={tmp_path}", env=env)
         assert done.returncode == 0, done.stderr
     for _ in range(2):
         assert _report(tmp_path, tmp_path, "--compare", "random-actions").returncode == 0
@@ -322,21 +307,6 @@ def test_each_report_links_the_runs_it_summarised_without_overwriting_an_earlier
         assert {k: run.data.metrics[f"front/{k}"] for k in want} == pytest.approx(want)
         front = pd.read_csv(tmp_path / f"morl/ts/stationary/random_actions/seed{seed}/front.csv")
         assert len(front) == 10 and np.allclose(front[["return1", "return2"]], summary["mean_vector_returns"])
-
-
-def test_a_skills_run_logs_phase_1s_params_only(tmp_path):
-    import mlflow
-
-    env = dict(os.environ, MLFLOW_TRACKING_URI=f"sqlite:///{tmp_path}/mlflow.db")
-    args = [*GIM_CLI, "skills", "train", "sampler=random", "skill_learning.cycles=1", f"runs_dir={tmp_path}"]
-    done = subprocess.run(args, capture_output=True, text=True, env=env)
-    assert done.returncode == 0, done.stderr
-    mlflow.set_tracking_uri(f"sqlite:///{tmp_path}/mlflow.db")
-    (run,) = mlflow.search_runs(experiment_names=["gim-morl"], output_format="list")
-    params = run.data.params
-    assert params["sampler.name"] == "random" and params["skill_learning.cycles"] == "1"
-    assert not any(k.startswith(("method.", "scenario.", "protocol.")) or k == "stationary" for k in params)
-    assert run.data.tags["gim.version"] and len(run.data.tags["mlflow.source.git.commit"]) == 40
 
 
 def test_bad_records_are_refused_with_their_reasons_and_the_report_still_builds(tmp_path):

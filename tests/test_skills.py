@@ -20,7 +20,7 @@ from gim.skills.env import SkillEnv, view_side
 from gim.skills.library import SkillLibrary, actor_network
 from gim.skills.samplers import GimeSampler, RandomSampler, predictor_network
 
-from conftest import GIM_CLI, run_sweep
+from conftest import GIM_CLI, gim_in_process, run_sweep
 
 FAR = np.full(16, 1.0)
 
@@ -222,9 +222,7 @@ def test_library_with_mismatched_spaces_is_refused(tmp_path):
 
 def test_cli_refuses_a_corrupt_or_mismatched_library_with_exit_code_2(tmp_path):
     _, folder = _library(tmp_path)
-    gim = list(GIM_CLI)
-    cmd = [*gim, "skills", "show", str(folder), "env.camera.format=image"]
-    out = subprocess.run(cmd, capture_output=True, text=True)
+    out = gim_in_process("skills", "show", str(folder), "env.camera.format=image")  # (bad sampler: a subprocess)
     assert out.returncode == 2
     assert out.stderr.strip().splitlines() == [
         "gim: error: skill library spaces (observation 144, action 4) do not match the env (observation 4112,"
@@ -232,7 +230,7 @@ def test_cli_refuses_a_corrupt_or_mismatched_library_with_exit_code_2(tmp_path):
     ]
     weights = folder / "skills.safetensors"
     weights.write_bytes(weights.read_bytes()[:-10] + b"0123456789")
-    out = subprocess.run([*gim, "skills", "show", str(folder)], capture_output=True, text=True)
+    out = gim_in_process("skills", "show", str(folder))
     assert out.returncode == 2
     assert out.stderr.strip() == (
         f"gim: error: corrupt skill library {folder}: skills.safetensors does not match its checksum"
@@ -372,13 +370,21 @@ def test_the_behaviour_check_fails_a_skill_that_stands_still_and_passes_one_that
     assert "turn_right" not in again and again == behaviour_order(check_library(lib))
 
 
-def test_the_behaviour_check_runs_on_a_trained_smoke_library(tmp_path, monkeypatch):
+def test_a_trained_smoke_librarys_behaviour_check_and_its_phase_1_params(tmp_path, monkeypatch):
+    import mlflow
+
     from gim.skills.check import check_library
     from gim.skills.trainer import train_skills
 
     monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path}/mlflow.db")
     cfg = compose([f"runs_dir={tmp_path}", "sampler=random"])
     summary = train_skills(cfg, progress=False)
+    mlflow.set_tracking_uri(f"sqlite:///{tmp_path}/mlflow.db")
+    (run,) = mlflow.search_runs(experiment_names=["gim-morl"], output_format="list")
+    params = run.data.params
+    assert params["sampler.name"] == "random" and params["skill_learning.cycles"] == "3"
+    assert not any(k.startswith(("method.", "scenario.", "protocol.")) or k == "stationary" for k in params)
+    assert run.data.tags["gim.version"] and len(run.data.tags["mlflow.source.git.commit"]) == 40
     folder = tmp_path / "skills" / "random" / "seed0" / "library"
     stored = json.loads((folder / "check.json").read_text())
     assert summary["check"] == {n: r["passed"] for n, r in stored.items()}

@@ -12,7 +12,6 @@ import numpy as np
 from gim.morl.hddpg import HDDPG, SkillCriticHDDPG, SkillExecution, pre_tanh_abs_mean
 from gim.morl.methods.im_morl import IMMORL
 
-
 #: the behaviour checks this process has made for skill lines, by library weights, device, env and tau: the check
 #: is deterministic, and a process that runs several GIM-MORL runs on one library (a sweep's worker, the tests)
 #: measures it once (2,400 control steps)
