@@ -87,6 +87,16 @@ class SkillLibrary:
         self.device = str(device)
         return self
 
+    def weights_digest(self) -> str:
+        """SHA-256 of the skill names and actor weights as they are in memory (a library changed after loading
+        has another digest; the file's checksum in ``manifest.json`` speaks of the file only)."""
+        h = hashlib.sha256()
+        for name in self.names:
+            for key, t in self.actors[name].state_dict().items():
+                h.update(f"{name}.{key}:{tuple(t.shape)}".encode())
+                h.update(t.detach().cpu().contiguous().numpy().tobytes())
+        return h.hexdigest()
+
     def act(self, skill: int | str, obs: np.ndarray) -> np.ndarray:
         """The skill's deterministic action for one observation."""
         name = self.names[skill] if isinstance(skill, int) else skill

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import copy
-import hashlib
 import json
 from pathlib import Path
 
@@ -18,16 +17,6 @@ from gim.morl.methods.im_morl import IMMORL
 _checks: dict[tuple, dict] = {}
 
 
-def library_digest(library) -> str:
-    """SHA-256 of the library's skill names and actor weights as they are in memory."""
-    h = hashlib.sha256()
-    for name in library.names:
-        for key, t in library.actors[name].state_dict().items():
-            h.update(f"{name}.{key}:{tuple(t.shape)}".encode())
-            h.update(t.detach().cpu().contiguous().numpy().tobytes())
-    return h.hexdigest()
-
-
 def skill_line(cfg, library) -> list[str]:
     """The skills along HDDPG's action, in order (``method.skill_order``): the library's (the table's) order, or
     the behaviour check's line with idle skills dropped (:func:`gim.skills.check.behaviour_order`)."""
@@ -37,7 +26,7 @@ def skill_line(cfg, library) -> list[str]:
         from gim.skills.check import behaviour_order, check_library
 
         env, tau = OmegaConf.to_object(cfg.env), float(cfg.skill_learning.tau)
-        key = (library_digest(library), str(library.device), repr(env), tau)
+        key = (library.weights_digest(), str(library.device), repr(env), tau)
         if key not in _checks:
             if len(_checks) >= 16:
                 _checks.clear()
