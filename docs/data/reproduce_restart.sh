@@ -1,0 +1,35 @@
+#!/bin/bash
+# After a stop has ended the one-commit run of commit C (first argument), start it again: log the gap, then run
+# docs/data/reproduce_v2_continue.sh C in the background (finished runs are skipped, unfinished ones resume from
+# their checkpoints).  Run from /work/main (after `make install` on a fresh machine):
+#   bash docs/data/reproduce_restart.sh d4b6944
+# It refuses while a job of the run is still alive.  The gap goes into runs/reproduce-C/times.txt as a line
+#   paused START/END all: ...
+# that core_time.py --log leaves uncharged: START is the run's last sign of life (the newest file under
+# runs/reproduce-C; on a fresh machine, where that folder is gone, the newest time in the committed log
+# docs/data/reproduce-C/times-log.txt), END is this restart.  On a fresh machine the log is first copied back
+# from docs/data/reproduce-C/times-log.txt, so that the next `cp times.txt times-log.txt` keeps its history.
+set -eu
+C=${1:?commit}
+M=/work/main R=/work/main/runs/reproduce-$C D=/work/main/docs/data/reproduce-$C
+if pgrep -f "reproduce_v2_continue.sh $C" >/dev/null || pgrep -f "runs_dir=$R" >/dev/null; then
+  echo "the run of $C is still alive here: nothing to restart (ps aux | grep gim.cli)" >&2
+  exit 1
+fi
+stamp() { date -u -d "@$1" +%FT%TZ; }
+if [ -f "$R/times.txt" ]; then
+  last=$(stamp "$(find "$R" -type f -printf '%T@\n' | sort -n | tail -1 | cut -d. -f1)")
+  where="the newest file under $R"
+else
+  [ -f "$D/times-log.txt" ] || { echo "neither $R/times.txt nor $D/times-log.txt: is $C's run started?" >&2; exit 1; }
+  mkdir -p "$R"
+  cp "$D/times-log.txt" "$R/times.txt"
+  last=$(grep -o '20[0-9][0-9]-[0-9-]*T[0-9:]*Z' "$D/times-log.txt" | sort | tail -1)
+  where="a fresh machine: the newest time in $D/times-log.txt"
+fi
+now=$(date -u +%FT%TZ)
+echo "paused $last/$now all: a stop ended every job; the run's last sign of life ($where) until this restart" \
+  >> "$R/times.txt"
+cd $M
+nohup setsid bash docs/data/reproduce_v2_continue.sh "$C" > /tmp/continue-$C.log 2>&1 &
+echo "restarted the run of $C at $now (the gap from $last logged); its progress: tail -c 300 $R/err.log"
