@@ -96,6 +96,72 @@ def morl_job(cfg: DictConfig) -> dict:
     return out
 
 
+def _block_of(run_dir: Path, key: str, offset: int = 0) -> int | None:
+    """The blocks (phase 2) or cycles (phase 1) an unfinished run has checkpointed; None for a run not begun."""
+    from gim import runs
+
+    state = runs.read_state(run_dir / "checkpoint")
+    return int(state[key]) + offset if key in state else None
+
+
+def status(overrides: list[str], extensions: bool = False) -> dict:
+    """Where a ``gim reproduce`` at these overrides stands under its ``runs_dir``, from the run folders alone
+    (nothing is run or locked): per phase the finished runs of this pipeline, the unfinished ones with the
+    blocks (cycles) they have checkpointed, and per method and (scenario, group) the finished count."""
+    from gim.morl.preflight import train_block_sizes
+    from gim.morl.protocol import group_name
+
+    cfg = compose(overrides)
+    n, root = int(cfg.budget.seeds), Path(cfg.runs_dir)
+    names = swept_methods(extensions)
+    cycles = int(cfg.skill_learning.cycles)
+    skills = {"finished": 0, "total": 2 * n, "under_way": []}
+    for sampler in ("gime", "random"):
+        for k in range(n):
+            d = root / "skills" / sampler / f"seed{k}"
+            if (d / "metrics.json").is_file():
+                skills["finished"] += 1
+            elif (done := _block_of(d, "cycle_done", 1)) is not None:
+                skills["under_way"].append({"run": f"{sampler} seed{k}", "done": done, "of": cycles})
+    blocks = len(train_block_sizes(cfg)) + len(cfg.protocol.test_preferences)
+    cells = [(sc, group_name(st)) for sc in scenarios() for st in (True, False)]
+    table = {m: {f"{sc}/{g}": 0 for sc, g in cells} for m in names}
+    morl = {"finished": 0, "total": len(names) * len(cells) * n, "under_way": []}
+    for m in names:
+        for sc, g in cells:
+            for k in range(n):
+                d = root / "morl" / sc / g / m / f"seed{k}"
+                if (d / "summary.json").is_file():
+                    table[m][f"{sc}/{g}"] += 1
+                    morl["finished"] += 1
+                elif (done := _block_of(d, "blocks_done")) is not None:
+                    morl["under_way"].append({"run": f"{m} {sc} {g} seed{k}", "done": done, "of": blocks})
+    return {
+        "budget": str(cfg.budget.name),
+        "seeds": n,
+        "runs_dir": str(root),
+        "skills": skills,
+        "morl": morl,
+        "table": table,
+    }
+
+
+def format_status(st: dict) -> str:
+    """``status`` as the lines ``gim reproduce --status`` prints."""
+    lines = [f"budget {st['budget']}, {st['seeds']} seeds, under {st['runs_dir']}"]
+    for phase, unit, what in (("skills", "cycle", "phase 1: skill runs"), ("morl", "block", "phase 2: method runs")):
+        p = st[phase]
+        lines.append(f"{what}: {p['finished']} of {p['total']} finished, {len(p['under_way'])} under way")
+        lines += [f"  under way: {u['run']}, {unit} {u['done']} of {u['of']} checkpointed" for u in p["under_way"]]
+    cols = list(next(iter(st["table"].values()))) if st["table"] else []
+    width = max([len(m) for m in st["table"]] + [6])
+    lines.append(f"{'method':<{width}}  " + "  ".join(f"{c:>{len(c)}}" for c in cols))
+    for m, row in st["table"].items():
+        counts = [f"{row[c]}/{st['seeds']}" for c in cols]
+        lines.append(f"{m:<{width}}  " + "  ".join(f"{x:>{len(c)}}" for x, c in zip(counts, cols, strict=True)))
+    return "\n".join(lines)
+
+
 def projected_cores(launcher: str) -> int:
     """The processes the launcher runs at once here: joblib's one per core; a cluster launcher's are elsewhere
     (priced as one here)."""

@@ -151,3 +151,34 @@ def test_reproduce_prints_an_eta_at_the_pace_of_the_runs_finished_since_it_start
     assert eta_line().endswith("(in 0.4 h)")
     monkeypatch.delenv(ETA_ENV)
     assert eta_line() == ""
+
+
+def test_reproduce_status_counts_finished_and_checkpointed_runs_and_runs_nothing(tmp_path, monkeypatch, capsys):
+    from gim import runs
+
+    root = tmp_path / "runs"
+    for rel in ["skills/gime/seed0", "skills/random/seed1", "morl/ts/stationary/ols/seed0"]:
+        (root / rel).mkdir(parents=True)
+        (root / rel / ("metrics.json" if rel.startswith("skills") else "summary.json")).write_text("{}")
+    (root / "morl/sar/nonstationary/tlo/seed1/summary.json").parent.mkdir(parents=True)
+    (root / "morl/sar/nonstationary/tlo/seed1/summary.json").write_text("{}")
+    (root / "morl/ts/stationary/ols/seed2/summary.json").parent.mkdir(parents=True)  # beyond smoke's 2 seeds
+    (root / "morl/ts/stationary/ols/seed2/summary.json").write_text("{}")
+    runs.write_state(root / "morl/rg/stationary/im_morl/seed1/checkpoint", {"blocks_done": 7})
+    runs.write_state(root / "skills/gime/seed1/checkpoint", {"cycle_done": 0})
+    before = sorted(p.relative_to(root) for p in root.rglob("*"))
+    code, out, err = run(monkeypatch, capsys, "reproduce", "--status", f"runs_dir={root}")
+    assert code == 0, err
+    lines = out.splitlines()
+    assert lines[0] == f"budget smoke, 2 seeds, under {root}"
+    # smoke: 3 cycles; 6 training blocks of 1 episode and 10 test blocks
+    assert lines[1:3] == [
+        "phase 1: skill runs: 2 of 4 finished, 1 under way",
+        "  under way: gime seed1, cycle 1 of 3 checkpointed",
+    ]
+    assert lines[3] == "phase 2: method runs: 2 of 84 finished, 1 under way"
+    assert lines[4] == "  under way: im_morl rg stationary seed1, block 7 of 16 checkpointed"
+    header, rows = lines[5].split(), {line.split()[0]: line.split()[1:] for line in lines[6:]}
+    assert header[1:3] == ["sar/stationary", "sar/nonstationary"] and header[3] == "ts/stationary"
+    assert rows["ols"][2] == "1/2" and rows["tlo"][1] == "1/2" and rows["gim_morl"] == ["0/2"] * 6
+    assert sorted(p.relative_to(root) for p in root.rglob("*")) == before  # nothing written, no MLflow store

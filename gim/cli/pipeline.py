@@ -67,13 +67,21 @@ def reproduce_cmd(
     extensions: Annotated[
         bool, typer.Option("--extensions", help="also run the project's methods beyond the paper (drift-aware)")
     ] = False,
+    status: Annotated[
+        bool,
+        typer.Option("--status", help="say how far a reproduce at these overrides has got, and run nothing"),
+    ] = False,
 ) -> None:
     """The whole paper: skills (GIME, random), every method x scenario x group x seed, then the report."""
     from gim.config import compose
     from gim.evaluation.report import make_report
-    from gim.reproduce import reproduce
+    from gim.reproduce import format_status, reproduce
+    from gim.reproduce import status as reproduce_status
 
     overrides = list(overrides or [])
+    if status:
+        typer.echo(format_status(reproduce_status(overrides, extensions)))
+        return
     reproduce(overrides, launcher, extensions)
     runs_dir = [o for o in overrides if o.startswith("runs_dir=")]
     n = int(compose(overrides).budget.seeds)
