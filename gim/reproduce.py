@@ -96,63 +96,86 @@ def morl_job(cfg: DictConfig) -> dict:
     return out
 
 
-def _block_of(run_dir: Path, key: str, offset: int = 0) -> int | None:
-    """The blocks (phase 2) or cycles (phase 1) an unfinished run has checkpointed; None for a run not begun."""
+def _run_state(run_dir: Path, marker: str, key: str, offset: int, budget: str | None) -> tuple[str, str | int]:
+    """One run folder as ``--status`` sees it: ("finished", ""), ("other", its budget) for a run finished at
+    another budget (a phase-2 summary names its budget; phase 1's metrics do not), ("under_way", the blocks or
+    cycles its checkpoint holds), ("unreadable", why), or ("none", "") for a run not begun."""
     from gim import runs
+    from gim.errors import UserError
 
-    state = runs.read_state(run_dir / "checkpoint")
-    return int(state[key]) + offset if key in state else None
+    done = run_dir / marker
+    if done.is_file():
+        if budget is None:
+            return "finished", ""
+        try:
+            found = json.loads(done.read_text()).get("budget")
+        except (OSError, ValueError, AttributeError) as exc:
+            return "unreadable", f"{marker}: {exc}"
+        return ("finished", "") if found == budget else ("other", str(found))
+    try:
+        state = runs.read_state(run_dir / "checkpoint")
+        return ("under_way", int(state[key]) + offset) if key in state else ("none", "")
+    except (UserError, TypeError, ValueError) as exc:
+        return "unreadable", str(exc)
 
 
 def status(overrides: list[str], extensions: bool = False) -> dict:
     """Where a ``gim reproduce`` at these overrides stands under its ``runs_dir``, from the run folders alone
-    (nothing is run or locked): per phase the finished runs of this pipeline, the unfinished ones with the
-    blocks (cycles) they have checkpointed, and per method and (scenario, group) the finished count."""
+    (nothing is run, locked or written): per phase the finished runs of its methods and seeds, the unfinished
+    ones with the blocks (cycles) they have checkpointed, the phase-2 runs finished at another budget and the
+    unreadable ones; per method and (scenario, group) the finished count."""
     from gim.morl.preflight import train_block_sizes
     from gim.morl.protocol import group_name
 
     cfg = compose(overrides)
-    n, root = int(cfg.budget.seeds), Path(cfg.runs_dir)
+    n, root, budget = int(cfg.budget.seeds), Path(cfg.runs_dir), str(cfg.budget.name)
     names = swept_methods(extensions)
-    cycles = int(cfg.skill_learning.cycles)
-    skills = {"finished": 0, "total": 2 * n, "under_way": []}
-    for sampler in ("gime", "random"):
-        for k in range(n):
-            d = root / "skills" / sampler / f"seed{k}"
-            if (d / "metrics.json").is_file():
-                skills["finished"] += 1
-            elif (done := _block_of(d, "cycle_done", 1)) is not None:
-                skills["under_way"].append({"run": f"{sampler} seed{k}", "done": done, "of": cycles})
-    blocks = len(train_block_sizes(cfg)) + len(cfg.protocol.test_preferences)
     cells = [(sc, group_name(st)) for sc in scenarios() for st in (True, False)]
     table = {m: {f"{sc}/{g}": 0 for sc, g in cells} for m in names}
-    morl = {"finished": 0, "total": len(names) * len(cells) * n, "under_way": []}
-    for m in names:
-        for sc, g in cells:
-            for k in range(n):
-                d = root / "morl" / sc / g / m / f"seed{k}"
-                if (d / "summary.json").is_file():
-                    table[m][f"{sc}/{g}"] += 1
-                    morl["finished"] += 1
-                elif (done := _block_of(d, "blocks_done")) is not None:
-                    morl["under_way"].append({"run": f"{m} {sc} {g} seed{k}", "done": done, "of": blocks})
-    return {
-        "budget": str(cfg.budget.name),
-        "seeds": n,
-        "runs_dir": str(root),
-        "skills": skills,
-        "morl": morl,
-        "table": table,
+    phases = {
+        "skills": [
+            (f"{s} seed{k}", root / "skills" / s / f"seed{k}", None) for s in ("gime", "random") for k in range(n)
+        ],
+        "morl": [
+            (f"{m} {sc} {g} seed{k}", root / "morl" / sc / g / m / f"seed{k}", (m, f"{sc}/{g}"))
+            for m in names
+            for sc, g in cells
+            for k in range(n)
+        ],
     }
+    of = {
+        "skills": int(cfg.skill_learning.cycles),
+        "morl": len(train_block_sizes(cfg)) + len(cfg.protocol.test_preferences),
+    }
+    out = {"budget": budget, "seeds": n, "runs_dir": str(root), "exists": root.is_dir(), "table": table}
+    for phase, runs_of in phases.items():
+        p = out[phase] = {"finished": 0, "total": len(runs_of), "under_way": [], "other": [], "unreadable": []}
+        marker, key, offset = (
+            ("metrics.json", "cycle_done", 1) if phase == "skills" else ("summary.json", "blocks_done", 0)
+        )
+        for name, d, cell in runs_of:
+            kind, detail = _run_state(d, marker, key, offset, None if phase == "skills" else budget)
+            if kind == "finished":
+                p["finished"] += 1
+                if cell:
+                    table[cell[0]][cell[1]] += 1
+            elif kind == "under_way":
+                p["under_way"].append({"run": name, "done": detail, "of": of[phase]})
+            elif kind != "none":
+                p[kind].append({"run": name, "why": detail})
+    return out
 
 
 def format_status(st: dict) -> str:
     """``status`` as the lines ``gim reproduce --status`` prints."""
-    lines = [f"budget {st['budget']}, {st['seeds']} seeds, under {st['runs_dir']}"]
+    where = st["runs_dir"] + ("" if st["exists"] else " (no such folder: nothing has run there)")
+    lines = [f"budget {st['budget']}, {st['seeds']} seeds, under {where}"]
     for phase, unit, what in (("skills", "cycle", "phase 1: skill runs"), ("morl", "block", "phase 2: method runs")):
         p = st[phase]
         lines.append(f"{what}: {p['finished']} of {p['total']} finished, {len(p['under_way'])} under way")
         lines += [f"  under way: {u['run']}, {unit} {u['done']} of {u['of']} checkpointed" for u in p["under_way"]]
+        lines += [f"  finished at budget {u['why']}, not {st['budget']}: {u['run']}" for u in p["other"]]
+        lines += [f"  unreadable: {u['run']}: {u['why']}" for u in p["unreadable"]]
     cols = list(next(iter(st["table"].values()))) if st["table"] else []
     width = max([len(m) for m in st["table"]] + [6])
     lines.append(f"{'method':<{width}}  " + "  ".join(f"{c:>{len(c)}}" for c in cols))

@@ -155,32 +155,47 @@ def gim_in_process(*args: str, env: dict[str, str] | None = None) -> subprocess.
     """``gim ARGS`` in this process, answered as ``subprocess.run(GIM_CLI + ARGS, capture_output=True)`` would be
     (exit code, stdout, stderr), with ``env``'s variables set for the call.  For the tests whose subject is what
     a command writes, not its process: a fresh interpreter's imports (torch, SB3, MLflow: seconds of CPU) are
-    skipped.  Error lines and exit codes stay tested on real subprocesses elsewhere."""
+    skipped.  Python warnings, and log records of level WARNING and up that reach the root logger, go into
+    stderr as a subprocess would print them; what a C library writes to file descriptor 2 does not, so each kind
+    of refusal keeps one test on a real subprocess (an early one, and a late one after the method's imports).
+    An uncaught exception is raised, not turned into exit code 1.  The environment, argv and the signal handlers
+    are restored after."""
     import contextlib
     import io
+    import logging
     import signal
+    import warnings
 
     from gim import cli
 
-    saved_env = {k: os.environ.get(k) for k in env or {}}
-    saved_argv, handlers = sys.argv, {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    saved_env, saved_argv = dict(os.environ), sys.argv
+    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     out, err, code = io.StringIO(), io.StringIO(), 0
+    log = logging.StreamHandler(err)
+    log.setLevel(logging.WARNING)
     os.environ.update(env or {})
     sys.argv = ["gim", *args]
+    logging.getLogger().addHandler(log)
     try:
-        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-            cli.main()
-    except SystemExit as exc:
-        code = exc.code or 0
+        with (
+            warnings.catch_warnings(record=True) as caught,
+            contextlib.redirect_stdout(out),
+            contextlib.redirect_stderr(err),
+        ):
+            warnings.simplefilter("always")
+            try:
+                cli.main()
+            except SystemExit as exc:
+                code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+        for w in caught:
+            err.write(warnings.formatwarning(w.message, w.category, w.filename, w.lineno))
     finally:
+        logging.getLogger().removeHandler(log)
         sys.argv = saved_argv
         for s, h in handlers.items():
             signal.signal(s, h)
-        for k, v in saved_env.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
+        os.environ.clear()
+        os.environ.update(saved_env)
     return subprocess.CompletedProcess(["gim", *args], code, out.getvalue(), err.getvalue())
 
 

@@ -154,18 +154,26 @@ def test_reproduce_prints_an_eta_at_the_pace_of_the_runs_finished_since_it_start
 
 
 def test_reproduce_status_counts_finished_and_checkpointed_runs_and_runs_nothing(tmp_path, monkeypatch, capsys):
+    import json
+
     from gim import runs
 
     root = tmp_path / "runs"
-    for rel in ["skills/gime/seed0", "skills/random/seed1", "morl/ts/stationary/ols/seed0"]:
+
+    def finish(rel, budget="smoke"):
         (root / rel).mkdir(parents=True)
-        (root / rel / ("metrics.json" if rel.startswith("skills") else "summary.json")).write_text("{}")
-    (root / "morl/sar/nonstationary/tlo/seed1/summary.json").parent.mkdir(parents=True)
-    (root / "morl/sar/nonstationary/tlo/seed1/summary.json").write_text("{}")
-    (root / "morl/ts/stationary/ols/seed2/summary.json").parent.mkdir(parents=True)  # beyond smoke's 2 seeds
-    (root / "morl/ts/stationary/ols/seed2/summary.json").write_text("{}")
+        marker = "metrics.json" if rel.startswith("skills") else "summary.json"
+        (root / rel / marker).write_text(json.dumps({} if marker == "metrics.json" else {"budget": budget}))
+
+    for rel in ["skills/gime/seed0", "skills/random/seed1", "morl/ts/stationary/ols/seed0"]:
+        finish(rel)
+    finish("morl/sar/nonstationary/tlo/seed1")
+    finish("morl/ts/stationary/ols/seed2")  # beyond smoke's 2 seeds: not this pipeline's
+    finish("morl/rg/nonstationary/oracle/seed0", budget="default")  # finished at another budget
     runs.write_state(root / "morl/rg/stationary/im_morl/seed1/checkpoint", {"blocks_done": 7})
     runs.write_state(root / "skills/gime/seed1/checkpoint", {"cycle_done": 0})
+    (root / "morl/ts/nonstationary/tlo/seed0/checkpoint").mkdir(parents=True)
+    (root / "morl/ts/nonstationary/tlo/seed0/checkpoint/state.json").write_text("{half")
     before = sorted(p.relative_to(root) for p in root.rglob("*"))
     code, out, err = run(monkeypatch, capsys, "reproduce", "--status", f"runs_dir={root}")
     assert code == 0, err
@@ -176,9 +184,17 @@ def test_reproduce_status_counts_finished_and_checkpointed_runs_and_runs_nothing
         "phase 1: skill runs: 2 of 4 finished, 1 under way",
         "  under way: gime seed1, cycle 1 of 3 checkpointed",
     ]
-    assert lines[3] == "phase 2: method runs: 2 of 84 finished, 1 under way"
-    assert lines[4] == "  under way: im_morl rg stationary seed1, block 7 of 16 checkpointed"
-    header, rows = lines[5].split(), {line.split()[0]: line.split()[1:] for line in lines[6:]}
+    assert lines[3:5] == [
+        "phase 2: method runs: 2 of 84 finished, 1 under way",
+        "  under way: im_morl rg stationary seed1, block 7 of 16 checkpointed",
+    ]
+    assert lines[5] == "  finished at budget default, not smoke: oracle rg nonstationary seed0"
+    assert lines[6].startswith("  unreadable: tlo ts nonstationary seed0: unreadable checkpoint ")
+    header, rows = lines[7].split(), {line.split()[0]: line.split()[1:] for line in lines[8:]}
     assert header[1:3] == ["sar/stationary", "sar/nonstationary"] and header[3] == "ts/stationary"
     assert rows["ols"][2] == "1/2" and rows["tlo"][1] == "1/2" and rows["gim_morl"] == ["0/2"] * 6
+    assert rows["oracle"] == ["0/2"] * 6
     assert sorted(p.relative_to(root) for p in root.rglob("*")) == before  # nothing written, no MLflow store
+    code, out, _ = run(monkeypatch, capsys, "reproduce", "--status", f"runs_dir={tmp_path / 'none'}")
+    assert code == 0 and out.splitlines()[0].endswith("(no such folder: nothing has run there)")
+    assert not (tmp_path / "none").exists()

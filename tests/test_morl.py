@@ -182,11 +182,13 @@ def test_bad_morl_input_is_one_line_exit_2_and_leaves_nothing(tmp_path, override
     constant_library(tmp_path)
     runs = tmp_path / "runs"
     args = ["morl", "run", "scenario=ts", "method=gim_morl", f"skills={tmp_path / 'lib'}", f"runs_dir={runs}", override]
-    if override.startswith("method="):  # the command as a user runs it: a fresh process, its whole stderr
+    # the command as a user runs it, a fresh process and its whole stderr: an early refusal (before the method's
+    # imports) and a late one (the library loaded); the other late ones in this process
+    if override.startswith(("method=", "env.camera.")):
         out = subprocess.run(
             [*GIM_CLI, *args], capture_output=True, text=True, env=dict(os.environ, MLFLOW_TRACKING_URI="")
         )
-    else:  # the checks after the method's imports, in this process (a subprocess would import torch and SB3 again)
+    else:
         out = gim_in_process(*args, env={"MLFLOW_TRACKING_URI": ""})
     assert out.returncode == 2
     lines = out.stderr.strip().splitlines()

@@ -5,10 +5,12 @@
 #   bash docs/data/reproduce_restart.sh d4b6944
 # It refuses while a job of the run is still alive.  The gap goes into runs/reproduce-C/times.txt as a line
 #   paused START/END all: ...
-# that core_time.py --log leaves uncharged: START is the run's last sign of life (the newest file under
-# runs/reproduce-C; on a fresh machine, where that folder is gone, the newest time in the committed log
-# docs/data/reproduce-C/times-log.txt), END is this restart.  On a fresh machine the log is first copied back
-# from docs/data/reproduce-C/times-log.txt, so that the next `cp times.txt times-log.txt` keeps its history.
+# that core_time.py --log leaves uncharged.  START is the run's last sign of life on this machine: the newest
+# file under runs/reproduce-C but its hand-edited times.txt (the jobs' err.log is written every block).  On a
+# fresh machine, where that folder is gone (or holds a log without the committed history), the committed log
+# docs/data/reproduce-C/times-log.txt is first copied back in front of it, so that the next
+# `cp times.txt times-log.txt` keeps the history, and START is the newest time in the committed log (about the
+# last pack): an upper bound on the gap, since unpacked work done after it is lost and redone.
 set -eu
 C=${1:?commit}
 M=/work/main R=/work/main/runs/reproduce-$C D=/work/main/docs/data/reproduce-$C
@@ -17,16 +19,18 @@ if pgrep -f "reproduce_v2_continue.sh $C" >/dev/null || pgrep -f "runs_dir=$R" >
   exit 1
 fi
 stamp() { date -u -d "@$1" +%FT%TZ; }
-if [ -f "$R/times.txt" ]; then
-  last=$(stamp "$(find "$R" -type f -printf '%T@\n' | sort -n | tail -1 | cut -d. -f1)")
-  where="the newest file under $R"
-else
-  [ -f "$D/times-log.txt" ] || { echo "neither $R/times.txt nor $D/times-log.txt: is $C's run started?" >&2; exit 1; }
-  mkdir -p "$R"
-  cp "$D/times-log.txt" "$R/times.txt"
+mkdir -p "$R"
+if [ -f "$D/times-log.txt" ] && ! grep -qxF "$(head -1 "$D/times-log.txt")" "$R/times.txt" 2>/dev/null; then
+  { cat "$D/times-log.txt"; cat "$R/times.txt" 2>/dev/null || true; } > "$R/times.txt.new"
+  mv "$R/times.txt.new" "$R/times.txt"
   last=$(grep -o '20[0-9][0-9]-[0-9-]*T[0-9:]*Z' "$D/times-log.txt" | sort | tail -1)
   where="a fresh machine: the newest time in $D/times-log.txt"
+else
+  newest=$(find "$R" -type f ! -name times.txt ! -name times.txt.new -printf '%T@\n' | sort -n | tail -1 | cut -d. -f1)
+  last=${newest:+$(stamp "$newest")}
+  where="the newest file under $R"
 fi
+[ -n "$last" ] || { echo "no sign of the run of $C here or in $D: start it with docs/data/reproduce_v2.sh" >&2; exit 1; }
 now=$(date -u +%FT%TZ)
 echo "paused $last/$now all: a stop ended every job; the run's last sign of life ($where) until this restart" \
   >> "$R/times.txt"
