@@ -115,7 +115,7 @@ def _run_state(run_dir: Path, marker: str, key: str, offset: int, budget: str | 
     try:
         state = runs.read_state(run_dir / "checkpoint")
         return ("under_way", int(state[key]) + offset) if key in state else ("none", "")
-    except (UserError, TypeError, ValueError) as exc:
+    except (UserError, OSError, TypeError, ValueError) as exc:
         return "unreadable", str(exc)
 
 

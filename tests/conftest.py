@@ -155,11 +155,13 @@ def gim_in_process(*args: str, env: dict[str, str] | None = None) -> subprocess.
     """``gim ARGS`` in this process, answered as ``subprocess.run(GIM_CLI + ARGS, capture_output=True)`` would be
     (exit code, stdout, stderr), with ``env``'s variables set for the call.  For the tests whose subject is what
     a command writes, not its process: a fresh interpreter's imports (torch, SB3, MLflow: seconds of CPU) are
-    skipped.  Python warnings, and log records of level WARNING and up that reach the root logger, go into
-    stderr as a subprocess would print them; what a C library writes to file descriptor 2 does not, so each kind
-    of refusal keeps one test on a real subprocess (an early one, and a late one after the method's imports).
-    An uncaught exception is raised, not turned into exit code 1.  The environment, argv and the signal handlers
-    are restored after."""
+    skipped.  Python warnings go into stderr where they happen, under a fresh interpreter's filters (each shown
+    once per place; deprecation, import and resource warnings not at all), and so do log records of level
+    WARNING and up that reach the root logger; what a C library writes to file descriptor 2 does not, so each
+    kind of refusal keeps one test on a real subprocess (an early one, and a late one after the method's
+    imports).  An uncaught exception is raised, not turned into exit code 1.  The environment variables, argv
+    and the SIGINT and SIGTERM handlers are restored after; other process state (MLflow's tracking URI, torch's
+    threads) stays as the command left it, as after ``run_cli``."""
     import contextlib
     import io
     import logging
@@ -173,29 +175,39 @@ def gim_in_process(*args: str, env: dict[str, str] | None = None) -> subprocess.
     out, err, code = io.StringIO(), io.StringIO(), 0
     log = logging.StreamHandler(err)
     log.setLevel(logging.WARNING)
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        err.write(warnings.formatwarning(message, category, filename, lineno, line))
+
     os.environ.update(env or {})
     sys.argv = ["gim", *args]
     logging.getLogger().addHandler(log)
     try:
-        with (
-            warnings.catch_warnings(record=True) as caught,
-            contextlib.redirect_stdout(out),
-            contextlib.redirect_stderr(err),
-        ):
-            warnings.simplefilter("always")
+        with warnings.catch_warnings(), contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            warnings.resetwarnings()  # a fresh interpreter's filters, not pytest's
+            warnings.simplefilter("default")
+            for quiet in (DeprecationWarning, PendingDeprecationWarning, ImportWarning, ResourceWarning):
+                warnings.simplefilter("ignore", quiet)
+            warnings.showwarning = show
             try:
                 cli.main()
             except SystemExit as exc:
-                code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
-        for w in caught:
-            err.write(warnings.formatwarning(w.message, w.category, w.filename, w.lineno))
+                if isinstance(exc.code, int) or exc.code is None:
+                    code = exc.code or 0
+                else:  # sys.exit("message"): the interpreter prints it and exits 1
+                    err.write(f"{exc.code}\n")
+                    code = 1
     finally:
+        for k in set(os.environ) - set(saved_env):
+            del os.environ[k]
+        for k, v in saved_env.items():
+            if os.environ.get(k) != v:
+                os.environ[k] = v
         logging.getLogger().removeHandler(log)
         sys.argv = saved_argv
         for s, h in handlers.items():
-            signal.signal(s, h)
-        os.environ.clear()
-        os.environ.update(saved_env)
+            if h is not None:
+                signal.signal(s, h)
     return subprocess.CompletedProcess(["gim", *args], code, out.getvalue(), err.getvalue())
 
 

@@ -198,3 +198,32 @@ def test_reproduce_status_counts_finished_and_checkpointed_runs_and_runs_nothing
     code, out, _ = run(monkeypatch, capsys, "reproduce", "--status", f"runs_dir={tmp_path / 'none'}")
     assert code == 0 and out.splitlines()[0].endswith("(no such folder: nothing has run there)")
     assert not (tmp_path / "none").exists()
+
+
+def test_gim_in_process_answers_as_a_subprocess_would_with_warnings_and_log_lines_in_stderr(tmp_path, monkeypatch):
+    import logging
+    import os
+    import warnings
+
+    import gim.reproduce
+
+    from conftest import gim_in_process
+
+    def noisy(st):
+        for _ in range(2):  # one place: a fresh interpreter shows it once
+            warnings.warn("a user warning", UserWarning, stacklevel=1)
+        warnings.warn("a deprecation", DeprecationWarning, stacklevel=1)  # hidden outside __main__ by default
+        logging.getLogger("gim.test").warning("a log warning")
+        logging.getLogger("gim.test").info("an info line")  # below WARNING: not shown
+        return "status text"
+
+    monkeypatch.setattr(gim.reproduce, "format_status", noisy)
+    before = dict(os.environ)
+    done = gim_in_process("reproduce", "--status", f"runs_dir={tmp_path}", env={"GIM_TEST_ONLY": "1"})
+    assert (done.returncode, done.stdout) == (0, "status text\n")
+    lines = done.stderr.splitlines()
+    assert sum("UserWarning: a user warning" in line for line in lines) == 1
+    assert "a log warning" in lines and not any("deprecation" in x or "info line" in x for x in lines)
+    assert dict(os.environ) == before  # the variable set for the call is gone
+    done = gim_in_process("reproduce", "--status", "seed=abc")
+    assert done.returncode == 2 and done.stderr == "gim: error: bad value 'abc' for seed: expected integer\n"

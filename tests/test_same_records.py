@@ -35,3 +35,8 @@ def test_runs_are_the_same_only_with_the_same_episodes_and_results_and_the_mlflo
     assert main([str(a), str(b)]) == 1
     assert capsys.readouterr().out.splitlines()[-1] == "total: 1 same, 2 different, 1 missing"
     assert main([str(a), str(b), "ols"]) == 1 and main([str(a), str(a)]) == 0
+    # nothing to compare is no verdict: a folder without records, a method with no finished run (the report's
+    # spelling im-morl, not the config's im_morl)
+    assert main([str(a), str(tmp_path / "nowhere")]) == 2 and main([str(a), str(b), "im-morl"]) == 2
+    (b / "morl/ts/stationary/ols/seed0/episodes.csv").unlink()
+    assert compare(a, b, {"ols"})[("ols", "ts", "stationary")]["different"] == ["seed0", "seed1"]

@@ -19,15 +19,22 @@ if pgrep -f "reproduce_v2_continue.sh $C" >/dev/null || pgrep -f "runs_dir=$R" >
   exit 1
 fi
 stamp() { date -u -d "@$1" +%FT%TZ; }
-mkdir -p "$R"
-if [ -f "$D/times-log.txt" ] && ! grep -qxF "$(head -1 "$D/times-log.txt")" "$R/times.txt" 2>/dev/null; then
+newest_here() {  # the newest file under R but the hand-edited log, as an ISO time (empty: none)
+  local t
+  t=$([ -d "$R" ] && find "$R" -type f ! -name times.txt ! -name times.txt.new -printf '%T@\n' | sort -n | tail -1 \
+    | cut -d. -f1)
+  [ -z "$t" ] || stamp "$t"
+}
+here=$(newest_here)
+if [ -f "$D/times-log.txt" ] && ! grep -qxF -e "$(head -1 "$D/times-log.txt")" "$R/times.txt" 2>/dev/null; then
+  logged=$(grep -o '20[0-9][0-9]-[0-9-]*T[0-9:]*Z' "$D/times-log.txt" | sort | tail -1 || true)
+  last=$(printf '%s\n' "$logged" "$here" | sort | tail -1)  # work done here since the last pack is not a gap
+  mkdir -p "$R"
   { cat "$D/times-log.txt"; cat "$R/times.txt" 2>/dev/null || true; } > "$R/times.txt.new"
   mv "$R/times.txt.new" "$R/times.txt"
-  last=$(grep -o '20[0-9][0-9]-[0-9-]*T[0-9:]*Z' "$D/times-log.txt" | sort | tail -1)
-  where="a fresh machine: the newest time in $D/times-log.txt"
+  where="the committed log's newest time or the newest file here, the later; the log's history copied back first"
 else
-  newest=$(find "$R" -type f ! -name times.txt ! -name times.txt.new -printf '%T@\n' | sort -n | tail -1 | cut -d. -f1)
-  last=${newest:+$(stamp "$newest")}
+  last=$here
   where="the newest file under $R"
 fi
 [ -n "$last" ] || { echo "no sign of the run of $C here or in $D: start it with docs/data/reproduce_v2.sh" >&2; exit 1; }

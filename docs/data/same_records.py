@@ -4,7 +4,9 @@ summary's results (the medians, the mean vector returns, the sum of medians; not
 
     python docs/data/same_records.py docs/data/reproduce-e11bef7 runs/reproduce-d4b6944 [METHOD ...]
 
-Prints one line per (method, scenario, group) and a total; exits 1 when any compared run differs.  The records of
+Prints one line per (method, scenario, group) and a total; exits 1 when any compared run differs (a run without
+``episodes.csv`` counts as different; one that A lacks is counted as missing, not as a difference), 2 when there
+is nothing to compare.  The records of
 one commit's run are packed under docs/data/reproduce-C (``reproduce_records.py``), so A may be a packed folder.
 """
 
@@ -32,18 +34,27 @@ def compare(a: Path, b: Path, methods: set[str] | None = None) -> dict[tuple[str
             out[key]["missing"].append(run.name)
             continue
         sa, sb = (json.loads((d / "summary.json").read_text()) for d in (other, run))
-        same = (other / "episodes.csv").read_bytes() == (run / "episodes.csv").read_bytes()
-        same = same and all(sa.get(k) == sb.get(k) for k in RESULTS)
+        episodes = [d / "episodes.csv" for d in (other, run)]
+        same = all(e.is_file() for e in episodes) and episodes[0].read_bytes() == episodes[1].read_bytes()
+        same = same and all(sa.get(k) == sb.get(k) for k in RESULTS)  # a run without episodes.csv: different
         out[key]["same" if same else "different"].append(run.name)
     return dict(out)
 
 
 def main(argv: list[str]) -> int:
+    usage = next(line.strip() for line in __doc__.splitlines() if line.strip().startswith("python "))
     if len(argv) < 2:
-        print(__doc__.strip().splitlines()[3].strip(), file=sys.stderr)
+        print(f"usage: {usage}", file=sys.stderr)
         return 2
     a, b = Path(argv[0]), Path(argv[1])
+    for folder in (a, b):
+        if not (folder / "morl").is_dir():
+            print(f"no phase-2 records under {folder} (no morl/ folder)", file=sys.stderr)
+            return 2
     found = compare(a, b, set(argv[2:]) or None)
+    if not found:
+        print(f"no finished run of {' '.join(argv[2:]) or 'any method'} under {b}", file=sys.stderr)
+        return 2
     totals = {"same": 0, "different": 0, "missing": 0}
     for (method, scenario, group), r in sorted(found.items()):
         line = ", ".join(f"{len(r[k])} {k}" for k in totals if r[k])
