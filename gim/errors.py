@@ -19,9 +19,28 @@ class Interrupted(BaseException):
         return 128 + self.signum
 
 
+#: the signals this process has raised as :class:`Interrupted`: Python swallows an exception raised inside a
+#: finalizer (a ``__del__`` the garbage collector runs, such as a PyBullet client's disconnect at an env reset),
+#: so a signal that lands there would be lost; the run loops call :func:`check_interrupted` at each block and
+#: cycle, which raises it again
+_pending: list[int] = []
+
+
 def raise_interrupted(signum, frame) -> None:
-    """A signal handler: SIGINT and SIGTERM become :class:`Interrupted`."""
+    """A signal handler: SIGINT and SIGTERM become :class:`Interrupted` (and stay pending, see ``_pending``)."""
+    _pending.append(int(signum))
     raise Interrupted(signum)
+
+
+def check_interrupted() -> None:
+    """Raise :class:`Interrupted` again for a signal whose first raise was swallowed (no-op without one)."""
+    if _pending:
+        raise Interrupted(_pending[0])
+
+
+def clear_interrupted() -> None:
+    """Forget the pending signals (a new command in the same process starts without them)."""
+    _pending.clear()
 
 
 def disk_full(exc: BaseException) -> str | None:

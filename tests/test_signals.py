@@ -193,3 +193,48 @@ def test_a_bullet_client_stopped_inside_its_constructor_is_deleted_without_an_er
     assert half._client == -1
     with pytest.raises(AttributeError, match="_client"):
         Upstream.__new__(Upstream).__del__()
+
+
+class _SignalInAFinaliser:
+    """An object whose ``__del__`` takes the signal, as a PyBullet client's disconnect at an env reset can: Python
+    swallows what a finaliser raises (it only prints it)."""
+
+    def __del__(self):
+        from gim.errors import raise_interrupted
+
+        raise_interrupted(signal.SIGTERM, None)
+
+
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
+def test_a_signal_swallowed_by_a_finaliser_stops_the_run_at_the_next_block(tmp_path, monkeypatch):
+    from gim import errors, runs
+    from gim.config import compose
+    from gim.morl.protocol import run_protocol
+
+    errors.clear_interrupted()
+    _SignalInAFinaliser()  # collected at once: the raise inside it is swallowed, the signal stays pending
+    with pytest.raises(errors.Interrupted) as raised:
+        errors.check_interrupted()
+    assert raised.value.exit_code == 143
+    errors.clear_interrupted()
+    errors.check_interrupted()  # nothing pending: no-op
+
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path}/mlflow.db")
+    real = runs.write_state
+
+    def write_state(ckpt, state):
+        real(ckpt, state)
+        if state.get("blocks_done") == 3:  # the signal arrives in a finaliser during block 4
+            _SignalInAFinaliser()
+
+    monkeypatch.setattr(runs, "write_state", write_state)
+    cfg = compose(["method=random_actions", f"runs_dir={tmp_path}"])
+    try:
+        with pytest.raises(errors.Interrupted) as raised:
+            run_protocol(cfg, progress=False)
+    finally:
+        errors.clear_interrupted()
+    out = tmp_path / "morl" / "ts" / "stationary" / "random_actions" / "seed0"
+    assert "resumes after block 3 when the same command runs again" in raised.value.where
+    assert json.loads((out / "checkpoint" / "state.json").read_text())["blocks_done"] == 3
+    assert not (out / "summary.json").exists()

@@ -37,8 +37,9 @@ def main() -> None:
     saying where the run resumes from, and exit code 130 or 143."""
     import signal
 
-    from gim.errors import Interrupted, raise_interrupted
+    from gim.errors import Interrupted, clear_interrupted, raise_interrupted
 
+    clear_interrupted()
     signal.signal(signal.SIGINT, raise_interrupted)
     signal.signal(signal.SIGTERM, raise_interrupted)
     try:

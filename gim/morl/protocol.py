@@ -80,6 +80,7 @@ def _run_protocol(cfg: DictConfig, validated, device: str, progress: bool) -> di
     import mlflow
     from tqdm.auto import tqdm
 
+    from gim.errors import check_interrupted
     from gim.tracking import mlflow_run, resumable_at
 
     cls, env, library = validated
@@ -112,6 +113,7 @@ def _run_protocol(cfg: DictConfig, validated, device: str, progress: bool) -> di
         ):
             with tqdm(total=total, initial=done, desc=name, unit="block", disable=not progress, file=sys.stderr) as bar:
                 for b in range(done, total):
+                    check_interrupted()  # a signal swallowed in a finalizer during the last block
                     if b < n_train:
                         phase, block, episodes = "train", b, sizes[b]
                         if method.learns:

@@ -211,6 +211,7 @@ class SkillTrainer:
         import mlflow
         from tqdm.auto import tqdm
 
+        from gim.errors import check_interrupted
         from gim.tracking import mlflow_run, resumable_at
 
         cycles = int(self.cfg.skill_learning.cycles)
@@ -230,6 +231,7 @@ class SkillTrainer:
                 file=sys.stderr,
             ) as bar:
                 for cycle in range(self.next_cycle, cycles):
+                    check_interrupted()  # a signal swallowed in a finalizer during the last cycle
                     skill, success, row = self.cycle(cycle)
                     mlflow.log_metrics({k: float(v) for k, v in row.items() if k != "cycle"}, step=cycle)
                     self._checkpoint(cycle, skill)
