@@ -201,16 +201,14 @@ def test_gim_morl_without_a_library_says_how_to_make_one(tmp_path):
         run_protocol(compose(["method=gim_morl", f"runs_dir={tmp_path}"]))
 
 
-# the non-stationary group of every method on TS is run by test_fair_comparison; here each method on every
-# scenario once, and in both groups
+# TS is run by test_fair_comparison (every method, non-stationary) and, stationary, by GIM-MORL's skill-choice test
+# and IM-MORL's resume and signal tests; here the other two scenarios, each method in both groups
 @pytest.mark.parametrize(
     "method, scenario, stationary",
     [
         ("gim_morl", "sar", False),
-        ("gim_morl", "ts", True),
         ("gim_morl", "rg", True),
         ("im_morl", "sar", True),
-        ("im_morl", "ts", True),
         ("im_morl", "rg", False),
     ],
 )
