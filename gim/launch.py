@@ -18,7 +18,7 @@ from typing import Any
 from omegaconf import DictConfig, OmegaConf
 
 from gim.config import compose, config_dir, register_configs
-from gim.errors import UserError
+from gim.errors import UserError, check_interrupted
 
 MAX_VALIDATED = 100_000  # combinations checked before a sweep starts (a guard against a runaway product)
 
@@ -136,6 +136,7 @@ def run_sweep(
     def _job(cfg: DictConfig) -> Any:
         # the task sets its worker's torch threads and resolves its device itself (run_protocol, SkillTrainer)
         OmegaConf.resolve(cfg)  # as compose() does: interpolations such as ${budget.*} become values
+        check_interrupted()  # a sweep run in this process: no job starts after a swallowed signal
         return task(cfg)
 
     argv = sys.argv

@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
-from gim.errors import UserError
+from gim.errors import UserError, check_interrupted
 
 
 def appearing(inner: type):
@@ -136,6 +136,7 @@ def lifelong_run(cfg: DictConfig, overrides: list[str] = (), progress: bool = Tr
         file=sys.stderr,
     )
     while alarm is None and episode < int(life.max_episodes):
+        check_interrupted()  # a signal swallowed in a finaliser during the last cycle
         if appeared is None and episode >= int(life.appear_episode):
             appeared = episode
             for w in worlds:

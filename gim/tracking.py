@@ -263,11 +263,12 @@ def mlflow_run(
 def resumable_at(folder: Path, done: Any, unit: str) -> Iterator[None]:
     """On :class:`gim.errors.Interrupted`, say where ``folder``'s run resumes from (``done()``: the finished
     blocks or cycles in its checkpoint)."""
-    from gim.errors import Interrupted
+    from gim.errors import Interrupted, clear_interrupted
 
     try:
         yield
     except Interrupted as exc:
+        clear_interrupted()  # it is on its way out: reported once, not raised again
         n = int(done() or 0)
         where = f"after {unit} {n}" if n else "from its start"
         exc.where = exc.where or f"{folder} resumes {where} when the same command runs again"

@@ -72,6 +72,15 @@ def pytest_collection_modifyitems(config, items):
     items[:] = [items[i] for i in deal_slow_first([it.nodeid for it in items], SLOW_FIRST, workers)]
 
 
+@pytest.fixture(autouse=True)
+def _no_pending_signal(monkeypatch):
+    """Each test starts with no signal pending (``gim.errors._pending``: the in-process CLI calls install its
+    handler in this process)."""
+    from gim import errors
+
+    monkeypatch.setattr(errors, "_pending", [])
+
+
 @pytest.fixture(autouse=True, scope="session")
 def _sb3_logs_in_a_temporary_folder(tmp_path_factory):
     """Tests that build SB3 models directly get SB3's default logger; keep its folders out of /tmp."""
@@ -135,15 +144,23 @@ def constant_library(tmp_path):
 
 
 def run_cli(monkeypatch, capsys, *args):
-    """``gim ARGS`` in this process: (exit code, stdout, stderr)."""
+    """``gim ARGS`` in this process: (exit code, stdout, stderr); the SIGINT and SIGTERM handlers it installs are
+    put back after."""
+    import signal
+
     from gim import cli
 
     monkeypatch.setattr(sys, "argv", ["gim", *args])
     code = 0
+    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         cli.main()
     except SystemExit as exc:
         code = exc.code or 0
+    finally:
+        for s, h in handlers.items():
+            if h is not None:
+                signal.signal(s, h)
     out = capsys.readouterr()
     return code, out.out, out.err
 

@@ -229,12 +229,26 @@ def test_a_signal_swallowed_by_a_finaliser_stops_the_run_at_the_next_block(tmp_p
 
     monkeypatch.setattr(runs, "write_state", write_state)
     cfg = compose(["method=random_actions", f"runs_dir={tmp_path}"])
-    try:
-        with pytest.raises(errors.Interrupted) as raised:
-            run_protocol(cfg, progress=False)
-    finally:
-        errors.clear_interrupted()
+    with pytest.raises(errors.Interrupted) as raised:
+        run_protocol(cfg, progress=False)
     out = tmp_path / "morl" / "ts" / "stationary" / "random_actions" / "seed0"
     assert "resumes after block 3 when the same command runs again" in raised.value.where
     assert json.loads((out / "checkpoint" / "state.json").read_text())["blocks_done"] == 3
     assert not (out / "summary.json").exists()
+    assert errors._pending == []  # reported once, on its way out
+
+    # in the last block: the run stops before its summary, and the same command only writes it
+    total = 16  # smoke: 6 training blocks and 10 test blocks
+
+    def last(ckpt, state):
+        real(ckpt, state)
+        if state.get("blocks_done") == total:
+            _SignalInAFinaliser()
+
+    monkeypatch.setattr(runs, "write_state", last)
+    with pytest.raises(errors.Interrupted) as raised:
+        run_protocol(cfg, progress=False)
+    assert f"resumes after block {total} when" in raised.value.where and not (out / "summary.json").exists()
+    monkeypatch.setattr(runs, "write_state", real)
+    summary = run_protocol(cfg, progress=False)
+    assert (out / "summary.json").is_file() and len(summary["median_scalarised"]) == 10

@@ -37,14 +37,16 @@ def main() -> None:
     saying where the run resumes from, and exit code 130 or 143."""
     import signal
 
-    from gim.errors import Interrupted, clear_interrupted, raise_interrupted
+    from gim.errors import Interrupted, check_interrupted, clear_interrupted, raise_interrupted
 
     clear_interrupted()
     signal.signal(signal.SIGINT, raise_interrupted)
     signal.signal(signal.SIGTERM, raise_interrupted)
     try:
         code = app(standalone_mode=False)
+        check_interrupted()  # a signal swallowed anywhere the run loops do not look
     except Interrupted as exc:
+        clear_interrupted()
         name = signal.Signals(exc.signum).name
         typer.echo(f"gim: interrupted by {name}; {exc.where or 'finished runs are kept'}", err=True)
         sys.exit(exc.exit_code)

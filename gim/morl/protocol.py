@@ -156,6 +156,7 @@ def _run_protocol(cfg: DictConfig, validated, device: str, progress: bool) -> di
                     progress = f"median {np.median(scal):.2f}" if scal else "no training (floor)"
                     bar.set_postfix_str(f"{phase} w1={pref[0]:.2f} {progress}")
                     bar.update(1)
+            check_interrupted()  # a signal swallowed during the last block: the rerun only finishes
             summary = _finish(cfg, out, rows, method, prefs, run.info.run_id)
             mlflow.log_metrics(
                 {

@@ -237,11 +237,13 @@ class SkillTrainer:
                     self._checkpoint(cycle, skill)
                     bar.set_postfix_str(f"{SKILL_NAMES[skill]} mean success {success.mean():.2f}")
                     bar.update(1)
+            check_interrupted()  # a signal swallowed during the last cycle
             summary = self.summary()
             mlflow.log_metrics({f"final/{k}/{n}": v for k in ("success", "exploration") for n, v in summary[k].items()})
             mlflow.log_metrics({f"final/pre_tanh/{n}": v for n, v in summary["pre_tanh"].items() if v is not None})
             lib = self.save_library(summary)
             check = self.check(lib)
+            check_interrupted()  # the behaviour check resets envs: a signal swallowed there
             summary["check"] = {n: r["passed"] for n, r in check.items()}
             mlflow.log_metrics({f"check/{n}": float(r["passed"]) for n, r in check.items()})
             self._write_tables(summary)
