@@ -315,7 +315,7 @@ def _train_skills(cfg: DictConfig, progress: bool) -> dict:
     trainer = SkillTrainer(cfg)
     try:
         if trainer.restore():
-            print(f"resuming {out} after cycle {trainer.next_cycle - 1}", file=sys.stderr)
+            print(f"resuming {out} after cycle {trainer.next_cycle}", file=sys.stderr)  # cycles done, as Ctrl-C says
         return trainer.run(progress=progress)
     finally:
         trainer.close()
