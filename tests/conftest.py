@@ -1,4 +1,6 @@
+import contextlib
 import os
+import signal
 import subprocess
 import sys
 from functools import partial
@@ -143,24 +145,30 @@ def constant_library(tmp_path):
     return SkillLibrary.load(tmp_path / "lib")
 
 
+@contextlib.contextmanager
+def _signal_handlers_kept():
+    """Put back the SIGINT and SIGTERM handlers that ``gim.cli.main`` installs in this process."""
+    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for s, h in handlers.items():
+            if h is not None:  # (None: a handler set from C, which cannot be put back)
+                signal.signal(s, h)
+
+
 def run_cli(monkeypatch, capsys, *args):
     """``gim ARGS`` in this process: (exit code, stdout, stderr); the SIGINT and SIGTERM handlers it installs are
     put back after."""
-    import signal
-
     from gim import cli
 
     monkeypatch.setattr(sys, "argv", ["gim", *args])
     code = 0
-    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
-    try:
-        cli.main()
-    except SystemExit as exc:
-        code = exc.code or 0
-    finally:
-        for s, h in handlers.items():
-            if h is not None:
-                signal.signal(s, h)
+    with _signal_handlers_kept():
+        try:
+            cli.main()
+        except SystemExit as exc:
+            code = exc.code or 0
     out = capsys.readouterr()
     return code, out.out, out.err
 
@@ -179,16 +187,13 @@ def gim_in_process(*args: str, env: dict[str, str] | None = None) -> subprocess.
     imports).  An uncaught exception is raised, not turned into exit code 1.  The environment variables, argv
     and the SIGINT and SIGTERM handlers are restored after; other process state (MLflow's tracking URI, torch's
     threads) stays as the command left it, as after ``run_cli``."""
-    import contextlib
     import io
     import logging
-    import signal
     import warnings
 
     from gim import cli
 
     saved_env, saved_argv = dict(os.environ), sys.argv
-    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     out, err, code = io.StringIO(), io.StringIO(), 0
     log = logging.StreamHandler(err)
     log.setLevel(logging.WARNING)
@@ -200,7 +205,12 @@ def gim_in_process(*args: str, env: dict[str, str] | None = None) -> subprocess.
     sys.argv = ["gim", *args]
     logging.getLogger().addHandler(log)
     try:
-        with warnings.catch_warnings(), contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        with (
+            _signal_handlers_kept(),
+            warnings.catch_warnings(),
+            contextlib.redirect_stdout(out),
+            contextlib.redirect_stderr(err),
+        ):
             warnings.resetwarnings()  # a fresh interpreter's filters, not pytest's
             warnings.simplefilter("default")
             for quiet in (DeprecationWarning, PendingDeprecationWarning, ImportWarning, ResourceWarning):
@@ -222,9 +232,6 @@ def gim_in_process(*args: str, env: dict[str, str] | None = None) -> subprocess.
                 os.environ[k] = v
         logging.getLogger().removeHandler(log)
         sys.argv = saved_argv
-        for s, h in handlers.items():
-            if h is not None:
-                signal.signal(s, h)
     return subprocess.CompletedProcess(["gim", *args], code, out.getvalue(), err.getvalue())
 
 
