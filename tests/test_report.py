@@ -123,6 +123,27 @@ def test_report_writes_both_files_with_every_figure_and_table(tmp_path):
         "untestable | attainable Holm p 0.312 >= 0.05 on " in md
     )
     assert "wrote" in out.stdout and "missing: OLS on SAR (stationary)" in out.stdout
+    assert md.count("| SAR: method | seeds | victim | fire |") == 2  # the objectives, once per group
+
+
+def test_the_objective_table_by_hand():
+    from gim.evaluation.sections import objective_table
+
+    # two GIM-MORL seeds on SAR with two test preferences each: per-run means (3, -1) and (1, -5)
+    df = pd.DataFrame(
+        {
+            "method": ["gim_morl", "gim_morl", "im_morl"],
+            "scenario": ["sar"] * 3,
+            "group": ["stationary"] * 3,
+            "points": [np.array([[4.0, 0.0], [2.0, -2.0]]), np.array([[1.0, -4.0], [1.0, -6.0]]), np.zeros((2, 2))],
+        }
+    )
+    md = objective_table(df, "stationary", ["gim_morl", "ols", "im_morl"])
+    assert "| SAR: method | seeds | victim | fire |" in md
+    assert "| GIM-MORL | 2 | 2.00 (1.00 to 3.00) | -3.00 (-5.00 to -1.00) |" in md
+    assert "| IM-MORL | 1 | 0.00 (0.00 to 0.00) | 0.00 (0.00 to 0.00) |" in md
+    assert not any(line.startswith("| OLS") for line in md)  # no runs, no row
+    assert objective_table(df, "nonstationary", ["gim_morl"]) == []
 
 
 def test_a_group_without_runs_draws_nothing_and_the_figures_are_not_mostly_blank(tmp_path):

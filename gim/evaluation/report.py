@@ -46,6 +46,7 @@ from gim.evaluation.sections import (
     extension_section,
     floor_table,
     interaction_section,
+    objective_table,
     phase1_section,
     refused_section,
     scenario_table,
@@ -196,6 +197,7 @@ def phase2_section(records, df, shown, references, want, runs, figs, missing) ->
         md += scenario_table(df, group, rows, stats, dropped)
         beside = [f for f in [*reference_methods, *floors] if f not in shown]
         md += ceiling_table(df, group, [*shown, *beside], floors, ceilings)
+        md += objective_table(df, group, rows)
     from gim.evaluation.clips import scenario_clips
 
     ours = set(df[df.method == OURS].scenario)

@@ -336,3 +336,48 @@ def interaction_section(summaries: list[dict], labels: dict) -> list[str]:
         "",
     ]
     return md
+
+
+def objective_names(scenario: str, n: int) -> list[str]:
+    """A scenario's objective names in the order of its reward vector (``objective 1`` ... for an unknown one)."""
+    from gim.envs.scenarios import registry, scenario_class
+
+    names = list(scenario_class(scenario).objectives) if scenario in registry() else []
+    return names if len(names) == n else [f"objective {i + 1}" for i in range(n)]
+
+
+def objective_means(points: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per objective, over runs: the mean, minimum and maximum of each run's test return averaged over its test
+    preferences (``points``: one array per run, a row per test preference, a column per objective)."""
+    per_run = np.asarray([np.asarray(p, dtype=float).mean(axis=0) for p in points])
+    return per_run.mean(axis=0), per_run.min(axis=0), per_run.max(axis=0)
+
+
+def objective_table(df: pd.DataFrame, group: str, methods: list[str]) -> list[str]:
+    """Per scenario, what each method's test episodes gather objective by objective (a sum of scalarised
+    medians can hide a trade: victims found at the price of fire entered)."""
+    part = df[df.group == group]
+    if part.empty:
+        return []
+    md = [
+        "What the test episodes gather, objective by objective: each run's mean test return per objective, "
+        "averaged over its test preferences; the mean over the seeds, with the lowest and highest seed.",
+        "",
+    ]
+    for scen in report_scenarios(part):
+        rows = part[part.scenario == scen]
+        shown = [m for m in methods if (rows.method == m).any()]
+        if not shown:
+            continue
+        names = objective_names(scen, np.asarray(rows.points.iloc[0]).shape[1])
+        md += [
+            f"| {scenario_label(scen)}: method | seeds | " + " | ".join(names) + " |",
+            "| --- | --- | " + " | ".join("---" for _ in names) + " |",
+        ]
+        for m in shown:
+            pts = list(rows[rows.method == m].points)
+            mean, low, high = objective_means(pts)
+            cells = [f"{_fmt(a)} ({_fmt(b)} to {_fmt(c)})" for a, b, c in zip(mean, low, high, strict=True)]
+            md.append(f"| {LABEL[m]} | {len(pts)} | " + " | ".join(cells) + " |")
+        md.append("")
+    return md
