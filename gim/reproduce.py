@@ -30,22 +30,47 @@ from gim.morl.methods import methods, registry
 from gim.morl.preflight import sweep_preflight
 
 
-def finished_runs(runs_dir: str | Path, kinds: tuple[str, ...], seeds: int, marker: str) -> int:
+def _finish_state(done: Path, budget: str | None) -> tuple[str, str] | None:
+    """A run's finish marker ``done`` as a state: None without one; ("finished", "") with one (at ``budget``
+    when given: a phase-2 summary names its budget, phase 1's metrics do not), ("other", the budget it names) or
+    ("unreadable", why)."""
+    if not done.is_file():
+        return None
+    if budget is None:
+        return "finished", ""
+    try:
+        found = json.loads(done.read_text()).get("budget")
+    except (OSError, ValueError, AttributeError) as exc:
+        return "unreadable", f"{done.name}: {exc}"
+    return ("finished", "") if found == budget else ("other", str(found))
+
+
+def finished_runs(
+    runs_dir: str | Path, kinds: tuple[str, ...], seeds: int, marker: str, budget: str | None = None
+) -> int:
     """Finished runs of this pipeline only: ``<runs_dir>/<...>/<kind>/seed<k>/<marker>`` for a kind it runs and
-    k < seeds (other methods' or seeds' runs in the same folder do not count)."""
+    k < seeds, and with ``budget``, a marker that names that budget (other methods', seeds' or budgets' runs in
+    the same folder do not count)."""
     root = Path(runs_dir)
-    return sum(len(list(root.glob(f"**/{kind}/seed{k}/{marker}"))) for kind in kinds for k in range(seeds))
+    return sum(
+        _finish_state(p, budget) == ("finished", "")
+        for kind in kinds
+        for k in range(seeds)
+        for p in root.glob(f"**/{kind}/seed{k}/{marker}")
+    )
 
 
 #: the projection a sweep's jobs read (set by :func:`reproduce`, inherited by the launcher's worker processes)
 ETA_ENV = "GIM_REPRODUCE_ETA"
 
 
-def _finished_seconds(runs_dir: Path, seeds: int, names: tuple[str, ...], secs: dict[str, float]) -> float:
-    """Projected seconds of the runs already finished under ``runs_dir``."""
+def _finished_seconds(
+    runs_dir: Path, seeds: int, names: tuple[str, ...], secs: dict[str, float], budget: str | None
+) -> float:
+    """Projected seconds of the runs already finished under ``runs_dir`` (phase 2's at ``budget``)."""
     done = finished_runs(runs_dir / "skills", ("gime", "random"), seeds, "metrics.json") * secs["skills"]
     for name in names:
-        done += finished_runs(runs_dir / "morl", (name,), seeds, "summary.json") * secs[name]
+        done += finished_runs(runs_dir / "morl", (name,), seeds, "summary.json", budget) * secs[name]
     return done
 
 
@@ -57,7 +82,7 @@ def eta_line() -> str:
         return ""
     try:
         e = json.loads(raw)
-        done = _finished_seconds(Path(e["runs_dir"]), int(e["seeds"]), tuple(e["names"]), e["secs"])
+        done = _finished_seconds(Path(e["runs_dir"]), int(e["seeds"]), tuple(e["names"]), e["secs"], e.get("budget"))
     except (OSError, ValueError, KeyError, TypeError):  # a progress line never stops a finished run's job
         return ""
     if done <= e["done_at_start"]:
@@ -90,7 +115,7 @@ def morl_job(cfg: DictConfig) -> dict:
 
     out = run_protocol(cfg, progress=False)
     names = swept_methods(extensions=registry()[cfg.method.name].role == "extension")
-    n = finished_runs(Path(cfg.runs_dir) / "morl", names, int(cfg.budget.seeds), "summary.json")
+    n = finished_runs(Path(cfg.runs_dir) / "morl", names, int(cfg.budget.seeds), "summary.json", str(cfg.budget.name))
     total = len(names) * len(scenarios()) * 2 * int(cfg.budget.seeds)
     print(f"[reproduce] phase 2: {n} of {total} method runs finished{eta_line()}", file=sys.stderr)
     return out
@@ -103,15 +128,9 @@ def _run_state(run_dir: Path, marker: str, key: str, offset: int, budget: str | 
     from gim import runs
     from gim.errors import UserError
 
-    done = run_dir / marker
-    if done.is_file():
-        if budget is None:
-            return "finished", ""
-        try:
-            found = json.loads(done.read_text()).get("budget")
-        except (OSError, ValueError, AttributeError) as exc:
-            return "unreadable", f"{marker}: {exc}"
-        return ("finished", "") if found == budget else ("other", str(found))
+    finish = _finish_state(run_dir / marker, budget)
+    if finish is not None:
+        return finish
     try:
         state = runs.read_state(run_dir / "checkpoint")
         return ("under_way", int(state[key]) + offset) if key in state else ("none", "")
@@ -207,7 +226,7 @@ def reproduce(overrides: list[str], launcher: str = "joblib", extensions: bool =
     secs = run_seconds(cfg, step_costs(overrides))
     total = 2 * n * secs["skills"] + sum(secs[m] for m in names) * len(scenarios()) * 2 * n
     runs_dir = Path(cfg.runs_dir)
-    done = _finished_seconds(runs_dir, n, names, secs)
+    done = _finished_seconds(runs_dir, n, names, secs, str(cfg.budget.name))
     cores = projected_cores(launcher)
     print(
         f"[reproduce] projected on this machine: about {total / 3600:.1f} core-hours, {(total - done) / 3600:.1f} "
@@ -220,6 +239,7 @@ def reproduce(overrides: list[str], launcher: str = "joblib", extensions: bool =
             "runs_dir": str(runs_dir),
             "seeds": n,
             "names": list(names),
+            "budget": str(cfg.budget.name),
             "secs": secs,
             "total": total,
             "done_at_start": done,

@@ -113,6 +113,12 @@ def test_reproduce_counts_only_its_own_methods_and_seeds(tmp_path):
         if "ols" not in rel:
             (tmp_path / rel / "summary.json").write_text("{}")
     assert finished_runs(tmp_path, methods("paper"), 6, "summary.json") == 3
+    # at a budget, a summary counts only when it names that budget
+    (tmp_path / "ts/stationary/gim_morl/seed0/summary.json").write_text('{"budget": "default"}')
+    (tmp_path / "ts/stationary/gim_morl/seed5/summary.json").write_text('{"budget": "smoke"}')
+    (tmp_path / "rg/nonstationary/tlo/seed1/summary.json").write_text("not json")
+    assert finished_runs(tmp_path, methods("paper"), 6, "summary.json", "default") == 1
+    assert finished_runs(tmp_path, methods("paper"), 6, "summary.json", "smoke") == 1
 
 
 def test_reproduce_projects_each_run_from_its_budget_and_this_machines_step_costs():
