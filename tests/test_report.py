@@ -144,6 +144,7 @@ def test_the_objective_table_by_hand():
     assert "| IM-MORL | 1 | 0.00 (0.00 to 0.00) | 0.00 (0.00 to 0.00) |" in md
     assert not any(line.startswith("| OLS") for line in md)  # no runs, no row
     assert objective_table(df, "nonstationary", ["gim_morl"]) == []
+    assert objective_table(df, "stationary", ["ols"]) == []  # runs in the group, none of these methods: no text
 
 
 def test_a_group_without_runs_draws_nothing_and_the_figures_are_not_mostly_blank(tmp_path):

@@ -359,11 +359,7 @@ def objective_table(df: pd.DataFrame, group: str, methods: list[str]) -> list[st
     part = df[df.group == group]
     if part.empty:
         return []
-    md = [
-        "What the test episodes gather, objective by objective: each run's mean test return per objective, "
-        "averaged over its test preferences; the mean over the seeds, with the lowest and highest seed.",
-        "",
-    ]
+    md: list[str] = []
     for scen in report_scenarios(part):
         rows = part[part.scenario == scen]
         shown = [m for m in methods if (rows.method == m).any()]
@@ -380,4 +376,8 @@ def objective_table(df: pd.DataFrame, group: str, methods: list[str]) -> list[st
             cells = [f"{_fmt(a)} ({_fmt(b)} to {_fmt(c)})" for a, b, c in zip(mean, low, high, strict=True)]
             md.append(f"| {LABEL[m]} | {len(pts)} | " + " | ".join(cells) + " |")
         md.append("")
-    return md
+    intro = (
+        "What the test episodes gather, objective by objective: each run's mean test return per objective, "
+        "averaged over its test preferences; the mean over the seeds, with the lowest and highest seed."
+    )
+    return [intro, "", *md] if md else []
