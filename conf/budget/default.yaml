@@ -1,5 +1,5 @@
 # @package _global_
-# every learner beats both floors on TS at it, both groups (the one-commit run of e11bef7); a whole `make
+# every learner beat both floors on TS at it, both groups, in the one-commit run of e11bef7 (not at d4b6944: a stronger random-skills floor); a whole `make
 # reproduce` cost 20.3 core-hours on the 2-core AMD EPYC VM of 2026-12-19 (measured, e11bef7) (README: budgets; docs/results.md)
 budget:
   name: default
