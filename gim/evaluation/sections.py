@@ -1,6 +1,6 @@
 """The report's sections other than the figures: phase 1's table, the tables of each scenario and group, the
-ceiling's normalised scores, what each method gathers per objective, the floor check, the interaction, the refused records and the extension (each a
-list of Markdown lines, from the records' tables)."""
+ceiling's normalised scores, what each method gathers per objective, the floor check, the interaction, the
+refused records and the extension (each a list of Markdown lines, from the records' tables)."""
 
 from __future__ import annotations
 
