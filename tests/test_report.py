@@ -346,12 +346,13 @@ def test_bad_records_are_refused_with_their_reasons_and_the_report_still_builds(
     edit("gim_morl", 1, median_scalarised=[1.0] * 7)  # shortened: 7 medians for 10 preferences
     edit("im_morl", 2, seed="two")  # a string seed
     (ts / "im_morl" / "seed3" / "episodes.csv").write_text("phase,scalarised\ntrain,abc\n")  # not a number
+    edit("im_morl", 4, mean_vector_returns=[[1.0, 2.0, 3.0]] * 10)  # three objectives where TS has two
     out = _report(tmp_path, runs, "--compare", "im-morl")
     assert out.returncode == 0, out.stderr
     md = (tmp_path / "out" / "report.md").read_text()
     section = md.split("## Records refused")[1].split("\n## ")[0]
     rows = [line for line in section.splitlines() if line.startswith("| ") and "/morl/" in line]
-    assert len(rows) == 4
+    assert len(rows) == 5
     why = {
         line.split(" | ")[0].rsplit("/", 2)[-2] + "/" + line.split(" | ")[0].rsplit("/", 1)[-1]: line for line in rows
     }
@@ -359,7 +360,8 @@ def test_bad_records_are_refused_with_their_reasons_and_the_report_still_builds(
     assert "7 medians for 10 test preferences" in why["gim_morl/seed1"]
     assert "seed is not a whole number" in why["im_morl/seed2"]
     assert "episodes.csv has a return that is not a number" in why["im_morl/seed3"]
-    assert out.stdout.count("  refused: ") == 4
+    assert "its vector returns have 3 objectives; scenario ts has 2" in why["im_morl/seed4"]
+    assert out.stdout.count("  refused: ") == 5
 
 
 def test_with_runs_alone_the_report_and_its_mlflow_store_go_with_those_records(tmp_path, monkeypatch, capsys):

@@ -33,7 +33,8 @@ class Records:
 
 def check_summary(data: object) -> dict:
     """A phase-2 ``summary.json`` as the report reads it, or UserError naming what is wrong: the keys it needs,
-    a whole-number seed, one finite median per test preference, one finite vector return per preference."""
+    a whole-number seed, one finite median per test preference, one finite vector return per preference, as wide
+    as the scenario's objectives."""
     needed = ("method", "scenario", "group", "seed", "median_scalarised", "mean_vector_returns")
     if not isinstance(data, dict) or any(k not in data for k in needed):
         raise UserError(f"it lacks one of {', '.join(needed)}")
@@ -57,7 +58,18 @@ def check_summary(data: object) -> dict:
         raise UserError(f"it has {len(v) if v.ndim else 0} vector returns for {len(m)} medians")
     if not (np.isfinite(m).all() and np.isfinite(v).all()):
         raise UserError("its medians or vector returns are not all finite (NaN or infinite)")
+    k = _objective_count(data["scenario"])
+    if k and v.shape[1] != k:
+        raise UserError(f"its vector returns have {v.shape[1]} objectives; scenario {data['scenario']} has {k}")
     return data
+
+
+def _objective_count(scenario: str) -> int | None:
+    """How many objectives a registered scenario's reward vector has (None for one not registered here, 0 for one
+    without objectives: neither is checked)."""
+    from gim.envs.scenarios import registry, scenario_class
+
+    return len(scenario_class(scenario).objectives) if scenario in registry() else None
 
 
 def _read_json(path: Path) -> dict:
