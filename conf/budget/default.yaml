@@ -1,6 +1,7 @@
 # @package _global_
-# every learner beat both floors on TS at it, both groups, in the one-commit run of e11bef7 (not at d4b6944: a stronger random-skills floor); a whole `make
-# reproduce` cost 20.3 core-hours on the 2-core AMD EPYC VM of 2026-12-19 (measured, e11bef7) (README: budgets; docs/results.md)
+# every learner beat both floors on TS at it, both groups, in the one-commit run of e11bef7; at d4b6944 (a stronger
+# random-skills floor) GIM-MORL and TLO in both groups, OLS in one.  A whole `make reproduce` cost 16.6 core-hours on
+# the 2-core AMD EPYC VM of 2026-12-20 (measured, d4b6944) (README: budgets; docs/results.md)
 budget:
   name: default
   bench_steps: 2000
