@@ -117,7 +117,8 @@ def library_runs_done(runs: Path, seed: str) -> bool:
 def pack(runs: str, dest: str) -> None:
     """``runs``' finished records into ``dest``.  A GIME library, and the runs that read it, are packed only
     once all of those runs have finished on this machine: otherwise the next machine trains that seed's library
-    again (phase 1 differs between CPUs) and redoes its runs with it."""
+    again (phase 1 differs between CPUs) and redoes its runs with it.  Runs that read another run's library
+    (``docs/data/ts_long.sh``, ``sar_long.sh``: none under ``runs/skills``) are packed as they finish."""
     src, out = Path(runs), Path(dest)
     n1 = n2 = 0
     for f in sorted(src.glob("skills/*/seed*/metrics.json")):
@@ -140,7 +141,8 @@ def pack(runs: str, dest: str) -> None:
         rel = d.relative_to(src)
         if (out / rel / "summary.json").exists():
             continue
-        if d.parent.name in READS_LIBRARY and not library_runs_done(src, d.name):
+        own = (src / "skills" / "gime" / d.name).is_dir()  # the library is this run's (not another run's, read)
+        if d.parent.name in READS_LIBRARY and own and not library_runs_done(src, d.name):
             continue
         n2 += 1
         for name in PHASE2:

@@ -4,8 +4,8 @@
 # the random-actions floor on SAR stationary with 2.7x default's training (issue 21's done-when)?  The methods are
 # the second argument (comma-separated; default: all seven of make reproduce).  With GIM-MORL, the two floors and
 # the oracle alone it answers GIM-MORL's floor check only, which compares it with methods that do not train; the
-# paper's claims between learners need every learner at the same budget.  A GIM-MORL run is about 12 minutes
-# here (2.7x default's 4.5), IM-MORL's, OLS's and TLO's 15-22.
+# paper's claims between learners need every learner at the same budget.  A GIM-MORL run took 5.7 core-minutes
+# here (1.43x default's 4.0); IM-MORL, OLS and TLO about 5.6-6.7 each by that ratio.
 # Resumable: finished runs are skipped, unfinished ones resume from their checkpoints.  Run from /work/main:
 #   nohup bash docs/data/sar_long.sh d4b6944 gim_morl,random_skills,random_actions,oracle > /tmp/sar-long.log 2>&1 &
 # Then pack and report:
