@@ -114,11 +114,23 @@ def library_runs_done(runs: Path, seed: str) -> bool:
     return all(done.count(m) == 6 for m in READS_LIBRARY)
 
 
+def _library_digest(run: Path, dest: Path) -> None:
+    """The SHA-256 of the library a run read from another run's folder (its config's ``skills``), beside its
+    packed records, so that two machines' runs of one seed on different libraries cannot pass for one."""
+    import yaml
+
+    lib = Path(yaml.safe_load((run / "config.yaml").read_text())["skills"])
+    weights = lib / "skills.safetensors"
+    digest = hashlib.sha256(weights.read_bytes()).hexdigest()
+    dest.write_text(f"{digest}  {weights}\n")
+
+
 def pack(runs: str, dest: str) -> None:
     """``runs``' finished records into ``dest``.  A GIME library, and the runs that read it, are packed only
     once all of those runs have finished on this machine: otherwise the next machine trains that seed's library
     again (phase 1 differs between CPUs) and redoes its runs with it.  Runs that read another run's library
-    (``docs/data/ts_long.sh``, ``sar_long.sh``: none under ``runs/skills``) are packed as they finish."""
+    (``docs/data/ts_long.sh``, ``sar_long.sh``: none under ``runs/skills``) are packed as they finish, with that
+    library's SHA-256 (``library.sha256``)."""
     src, out = Path(runs), Path(dest)
     n1 = n2 = 0
     for f in sorted(src.glob("skills/*/seed*/metrics.json")):
@@ -151,6 +163,8 @@ def pack(runs: str, dest: str) -> None:
         (out / rel / MARKER).parent.mkdir(parents=True, exist_ok=True)
         marker = {k: state[k] for k in MARKER_KEYS if k in state}
         (out / rel / MARKER).write_text(json.dumps({**marker, "records_only": True}, indent=1) + "\n")
+        if d.parent.name in READS_LIBRARY and not own:
+            _library_digest(d, out / rel / "library.sha256")
     table = out / TIMES
     have = {}
     if table.is_file():

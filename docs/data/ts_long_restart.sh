@@ -1,23 +1,36 @@
 #!/bin/bash
 # After a stop has ended docs/data/ts_long.sh C (C: the commit, first argument), start it again on the same
-# machine: log the gap into runs/ts-long-C/times.txt as a line `paused START/END all: ...` (START: the newest file
-# under runs/ts-long-C but its log; core_time.py --log leaves the gap uncharged), then run ts_long.sh C in the
-# background (finished runs are skipped, unfinished ones resume from their checkpoints).  Run from /work/main:
+# machine: log the gap into runs/ts-long-C/times.txt as a line `paused START/END all: ...` (START: the jobs' last
+# sign of life, the newest of their err.log and checkpoints; core_time.py --log leaves the gap uncharged), then
+# run ts_long.sh C in the background (finished runs are skipped, unfinished ones resume from their checkpoints).
+# Run from /work/main:
 #   bash docs/data/ts_long_restart.sh d4b6944
-# It refuses while a job of it is alive.  On a fresh machine the one-commit run's GIME libraries are gone and
-# ts_long.sh refuses: phase 1 differs between CPUs, so its GIM-MORL and random-skills runs cannot be continued there.
+# It refuses while a job of it is alive, and on a machine without the one-commit run's GIME libraries (their
+# weights, as committed in docs/data/reproduce-C/skills/gime/seed<k>/library.sha256): phase 1 differs between
+# CPUs, so the GIM-MORL and random-skills runs cannot be continued on other libraries.
 set -eu
-C=${1:?commit}
-R=/work/main/runs/ts-long-$C
+C=$(git -C /work/main rev-parse --short "${1:?commit}")
+R=/work/main/runs/ts-long-$C L=/work/main/runs/reproduce-$C/skills/gime D=/work/main/docs/data/reproduce-$C
 if pgrep -f "ts_long.sh $C" >/dev/null || pgrep -f "runs_dir=$R" >/dev/null; then
   echo "ts_long.sh $C is still alive here: nothing to restart (ps aux | grep gim.cli)" >&2
   exit 1
 fi
 [ -d "$R" ] || { echo "no $R here: start it with docs/data/ts_long.sh $C" >&2; exit 1; }
-t=$(find "$R" -type f ! -name times.txt -printf '%T@\n' | sort -n | tail -1 | cut -d. -f1)
+for k in $(seq 0 9); do
+  want=$(cut -d' ' -f1 "$D/skills/gime/seed$k/library.sha256")
+  have=$(sha256sum "$L/seed$k/library/skills.safetensors" 2>/dev/null | cut -d' ' -f1 || true)
+  [ "$want" = "$have" ] || {
+    echo "the GIME library of seed $k is not here as committed ($L/seed$k/library): ts_long.sh cannot go on" >&2
+    exit 2
+  }
+done
+t=$(find "$R" -type f \( -name err.log -o -path '*/checkpoint/*' \) -printf '%T@\n' | sort -n | tail -1 | cut -d. -f1)
 [ -n "$t" ] || { echo "no sign of ts_long.sh $C under $R: start it with docs/data/ts_long.sh $C" >&2; exit 1; }
 last=$(date -u -d "@$t" +%FT%TZ) now=$(date -u +%FT%TZ)
-echo "paused $last/$now all: a stop ended every job; the newest file under $R until this restart" >> "$R/times.txt"
 cd /work/main
 nohup setsid bash docs/data/ts_long.sh "$C" > /tmp/ts-long-$C.log 2>&1 &
+sleep 5
+pgrep -f "ts_long.sh $C" >/dev/null || { echo "ts_long.sh $C did not start: /tmp/ts-long-$C.log" >&2; exit 1; }
+echo "paused $last/$now all: a stop ended every job; their last sign of life (err.log, checkpoints) until this restart" \
+  >> "$R/times.txt"
 echo "restarted ts_long.sh $C at $now (the gap from $last logged); its progress: tail -c 300 $R/err.log"

@@ -65,11 +65,17 @@ def check_summary(data: object) -> dict:
 
 
 def _objective_count(scenario: str) -> int | None:
-    """How many objectives a registered scenario's reward vector has (None for one not registered here, 0 for one
-    without objectives: neither is checked)."""
+    """How many objectives a registered scenario's reward vector has (None for one not registered here or whose
+    class does not load, 0 for one without objectives: none of these is checked; a registry fault is the
+    registry's to report, not each record's)."""
     from gim.envs.scenarios import registry, scenario_class
 
-    return len(scenario_class(scenario).objectives) if scenario in registry() else None
+    if scenario not in registry():
+        return None
+    try:
+        return len(scenario_class(scenario).objectives)
+    except UserError:
+        return None
 
 
 def _read_json(path: Path) -> dict:
