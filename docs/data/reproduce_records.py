@@ -119,10 +119,13 @@ def _library_digest(run: Path, dest: Path) -> None:
     packed records, so that two machines' runs of one seed on different libraries cannot pass for one."""
     import yaml
 
-    lib = Path(yaml.safe_load((run / "config.yaml").read_text())["skills"])
-    weights = lib / "skills.safetensors"
-    digest = hashlib.sha256(weights.read_bytes()).hexdigest()
-    dest.write_text(f"{digest}  {weights}\n")
+    weights = Path(yaml.safe_load((run / "config.yaml").read_text())["skills"]) / "skills.safetensors"
+    _write_digest(weights, dest, str(weights))
+
+
+def _write_digest(weights: Path, dest: Path, name: str) -> None:
+    """``dest``: ``sha256sum``'s line for ``weights``, under ``name``."""
+    dest.write_text(f"{hashlib.sha256(weights.read_bytes()).hexdigest()}  {name}\n")
 
 
 def pack(runs: str, dest: str) -> None:
@@ -146,8 +149,7 @@ def pack(runs: str, dest: str) -> None:
             (out / rel / MARKER).write_text(json.dumps({**marker, "records_only": True}, indent=1) + "\n")
         weights = d / "library" / "skills.safetensors"
         if weights.is_file() and not (out / rel / "library.sha256").exists():
-            digest = hashlib.sha256(weights.read_bytes()).hexdigest()
-            (out / rel / "library.sha256").write_text(f"{digest}  library/skills.safetensors\n")
+            _write_digest(weights, out / rel / "library.sha256", "library/skills.safetensors")
     for f in sorted(src.glob("morl/*/*/*/seed*/summary.json")):
         d = f.parent
         rel = d.relative_to(src)

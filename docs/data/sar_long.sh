@@ -16,15 +16,8 @@ set -u
 source /work/main/docs/data/frozen_worktree.sh "${1:?commit}" || exit 1
 METHODS=${2:-gim_morl,im_morl,ols,tlo,oracle,random_skills,random_actions}
 M=/work/main L=/work/main/runs/reproduce-$C/skills/gime R=/work/main/runs/sar-long-$C PY=/work/main/.venv/bin/python
-for k in $(seq 0 9); do  # the weights as committed (a records-only unpack restores the manifest, not these)
-  want=$(cut -d' ' -f1 $M/docs/data/reproduce-$C/skills/gime/seed$k/library.sha256)
-  have=$(sha256sum $L/seed$k/library/skills.safetensors 2>/dev/null | cut -d' ' -f1 || true)
-  [ "$want" = "$have" ] || {
-    echo "the GIME library of seed $k is not here as committed ($L/seed$k/library): C's one-commit run trains" \
-      "them, on the same machine (docs/data/reproduce_restart.sh $C)" >&2
-    exit 2
-  }
-done
+source $M/docs/data/committed_libraries.sh
+committed_libraries $C || exit 2
 mkdir -p $R
 export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 PYTHONPATH=$W MLFLOW_TRACKING_URI=sqlite:///$R/mlflow.db
 echo "sar-long start $C $METHODS $(date -u +%FT%TZ)" >> $R/times.txt

@@ -10,20 +10,14 @@
 # CPUs, so the GIM-MORL and random-skills runs cannot be continued on other libraries.
 set -eu
 C=$(git -C /work/main rev-parse --short "${1:?commit}")
-R=/work/main/runs/ts-long-$C L=/work/main/runs/reproduce-$C/skills/gime D=/work/main/docs/data/reproduce-$C
+R=/work/main/runs/ts-long-$C
 if pgrep -f "ts_long.sh $C" >/dev/null || pgrep -f "runs_dir=$R" >/dev/null; then
   echo "ts_long.sh $C is still alive here: nothing to restart (ps aux | grep gim.cli)" >&2
   exit 1
 fi
 [ -d "$R" ] || { echo "no $R here: start it with docs/data/ts_long.sh $C" >&2; exit 1; }
-for k in $(seq 0 9); do
-  want=$(cut -d' ' -f1 "$D/skills/gime/seed$k/library.sha256")
-  have=$(sha256sum "$L/seed$k/library/skills.safetensors" 2>/dev/null | cut -d' ' -f1 || true)
-  [ "$want" = "$have" ] || {
-    echo "the GIME library of seed $k is not here as committed ($L/seed$k/library): ts_long.sh cannot go on" >&2
-    exit 2
-  }
-done
+source /work/main/docs/data/committed_libraries.sh
+committed_libraries $C || exit 2
 t=$(find "$R" -type f \( -name err.log -o -path '*/checkpoint/*' \) -printf '%T@\n' | sort -n | tail -1 | cut -d. -f1)
 [ -n "$t" ] || { echo "no sign of ts_long.sh $C under $R: start it with docs/data/ts_long.sh $C" >&2; exit 1; }
 last=$(date -u -d "@$t" +%FT%TZ) now=$(date -u +%FT%TZ)

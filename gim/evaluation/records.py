@@ -58,22 +58,21 @@ def check_summary(data: object) -> dict:
         raise UserError(f"it has {len(v) if v.ndim else 0} vector returns for {len(m)} medians")
     if not (np.isfinite(m).all() and np.isfinite(v).all()):
         raise UserError("its medians or vector returns are not all finite (NaN or infinite)")
-    k = _objective_count(data["scenario"])
+    k = len(scenario_objectives(data["scenario"]) or ())  # 0: unknown here, or without objectives: unchecked
     if k and v.shape[1] != k:
         raise UserError(f"its vector returns have {v.shape[1]} objectives; scenario {data['scenario']} has {k}")
     return data
 
 
-def _objective_count(scenario: str) -> int | None:
-    """How many objectives a registered scenario's reward vector has (None for one not registered here or whose
-    class does not load, 0 for one without objectives: none of these is checked; a registry fault is the
-    registry's to report, not each record's)."""
+def scenario_objectives(scenario: str) -> tuple[str, ...] | None:
+    """A registered scenario's objective names in the order of its reward vector (None for one not registered
+    here or whose class does not load: a registry fault is the registry's to report, not each record's)."""
     from gim.envs.scenarios import registry, scenario_class
 
     if scenario not in registry():
         return None
     try:
-        return len(scenario_class(scenario).objectives)
+        return tuple(scenario_class(scenario).objectives)
     except UserError:
         return None
 

@@ -18,6 +18,7 @@ from gim.evaluation.records import (
     per_seed,
     report_scenarios,
     scenario_label,
+    scenario_objectives,
 )
 from gim.metrics import normalised_score
 from gim.morl.methods import label as _label
@@ -340,9 +341,7 @@ def interaction_section(summaries: list[dict], labels: dict) -> list[str]:
 
 def objective_names(scenario: str, n: int) -> list[str]:
     """A scenario's objective names in the order of its reward vector (``objective 1`` ... for an unknown one)."""
-    from gim.envs.scenarios import registry, scenario_class
-
-    names = list(scenario_class(scenario).objectives) if scenario in registry() else []
+    names = list(scenario_objectives(scenario) or ())
     return names if len(names) == n else [f"objective {i + 1}" for i in range(n)]
 
 
