@@ -36,6 +36,25 @@ def normalised_score(method: float, best_floor: float, ceiling: float) -> float:
     return float((float(method) - float(best_floor)) / span) if np.isfinite(span) and span > 0 else float("nan")
 
 
+def preference_response(preferences: np.ndarray, points: np.ndarray) -> float:
+    """Per run: whether its behaviour follows the preference.  For each objective, Spearman's rank correlation
+    between the test preferences' weight on it and the run's mean test return on it (``points``: a row per test
+    preference); the mean over the objectives.  1: the more weight an objective gets, the more of it the run
+    gathers; 0: the same behaviour at every preference.  An objective whose weights or returns do not vary counts
+    0 (no rank order to follow)."""
+    from scipy.stats import spearmanr
+
+    w = np.atleast_2d(np.asarray(preferences, dtype=np.float64))
+    r = np.atleast_2d(np.asarray(points, dtype=np.float64))
+    if w.shape != r.shape:
+        raise ValueError(f"preferences {w.shape} and points {r.shape} differ in shape")
+    rho = []
+    for k in range(w.shape[1]):
+        wk, rk = w[:, k], np.round(r[:, k], 9)  # a return differing by rounding error is a tie
+        rho.append(0.0 if np.ptp(wk) == 0 or np.ptp(rk) == 0 else float(spearmanr(wk, rk).statistic))
+    return float(np.mean(rho))
+
+
 def nondominated(points: np.ndarray) -> np.ndarray:
     """The non-dominated rows of ``points`` (every objective maximised)."""
     import moocore

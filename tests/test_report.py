@@ -124,6 +124,7 @@ def test_report_writes_both_files_with_every_figure_and_table(tmp_path):
     )
     assert "wrote" in out.stdout and "missing: OLS on SAR (stationary)" in out.stdout
     assert md.count("| SAR: method | seeds | victim | fire |") == 2  # the objectives, once per group
+    assert md.count("| SAR: method | seeds | preference response (lowest to highest seed) |") == 2
 
 
 def test_the_objective_table_by_hand():
@@ -145,6 +146,37 @@ def test_the_objective_table_by_hand():
     assert not any(line.startswith("| OLS") for line in md)  # no runs, no row
     assert objective_table(df, "nonstationary", ["gim_morl"]) == []
     assert objective_table(df, "stationary", ["ols"]) == []  # runs in the group, none of these methods: no text
+
+
+def test_the_preference_response_by_hand():
+    from gim.evaluation.sections import preference_table
+    from gim.metrics import preference_response
+
+    w = np.array([[0.2, 0.8], [0.5, 0.5], [0.8, 0.2]])
+    follows = np.array([[1.0, 3.0], [2.0, 2.0], [3.0, 1.0]])  # more of each objective as its weight grows: 1, 1
+    against = np.array([[1.0, 1.0], [1.0, 2.0], [1.0, 3.0]])  # objective 1 constant: 0; objective 2 against: -1
+    shuffled = np.array([[3.0, 5.0], [1.0, 5.0], [2.0, 5.0]])  # ranks 3, 1, 2 against 1, 2, 3: rho -0.5; then 0
+    assert preference_response(w, follows) == pytest.approx(1.0)
+    assert preference_response(w, against) == pytest.approx(-0.5)
+    assert preference_response(w, shuffled) == pytest.approx(-0.25)
+    with pytest.raises(ValueError, match="differ in shape"):
+        preference_response(w, follows[:2])
+    df = pd.DataFrame(
+        {
+            "method": ["gim_morl", "gim_morl", "oracle", "ols"],
+            "scenario": ["ts"] * 4,
+            "group": ["stationary"] * 4,
+            "points": [follows, against, follows, follows],
+            "preferences": [w, w, w, np.zeros((0, 2))],  # OLS's record has no preferences: no row
+        }
+    )
+    md = preference_table(df, "stationary", ["gim_morl", "ols", "oracle"])
+    assert "| TS: method | seeds | preference response (lowest to highest seed) | seeds above 0 | signed-rank p |" in md
+    # responses 1 and -0.5: mean 0.25; signed ranks 2 (+) and 1 (-), T+ = 2 of {0, 1, 2, 3}: p = 2 x 2/4 = 1
+    assert "| GIM-MORL | 2 | 0.25 (-0.50 to 1.00) | 1 | 1.000 |" in md
+    assert "| oracle | 1 | 1.00 (1.00 to 1.00) | 1 | 1.000 |" in md
+    assert not any(line.startswith("| OLS") for line in md)
+    assert preference_table(df, "nonstationary", ["gim_morl"]) == []
 
 
 def test_a_group_without_runs_draws_nothing_and_the_figures_are_not_mostly_blank(tmp_path):

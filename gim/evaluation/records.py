@@ -259,10 +259,14 @@ def morl_frame(records: Records) -> pd.DataFrame:
                 "sum_median": float(np.sum(r["median_scalarised"])),
                 "medians": r["median_scalarised"],
                 "points": np.asarray(r["mean_vector_returns"], dtype=float),
+                "preferences": np.asarray(r.get("test_preferences") or [], dtype=float),
                 "rules": r.get("rules", {}),
             }
         )
-    cols = ["method", "scenario", "group", "seed", "budget", "sum_median", "medians", "points", "rules"]
+    cols = [
+        *("method", "scenario", "group", "seed", "budget"),
+        *("sum_median", "medians", "points", "preferences", "rules"),
+    ]
     return pd.DataFrame(rows, columns=cols)
 
 

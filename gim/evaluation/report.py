@@ -48,6 +48,7 @@ from gim.evaluation.sections import (
     interaction_section,
     objective_table,
     phase1_section,
+    preference_table,
     refused_section,
     scenario_table,
 )
@@ -198,6 +199,7 @@ def phase2_section(records, df, shown, references, want, runs, figs, missing) ->
         beside = [f for f in [*reference_methods, *floors] if f not in shown]
         md += ceiling_table(df, group, [*shown, *beside], floors, ceilings)
         md += objective_table(df, group, rows)
+        md += preference_table(df, group, rows)
     from gim.evaluation.clips import scenario_clips
 
     ours = set(df[df.method == OURS].scenario)

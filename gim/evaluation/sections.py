@@ -380,3 +380,44 @@ def objective_table(df: pd.DataFrame, group: str, methods: list[str]) -> list[st
         "averaged over its test preferences; the mean over the seeds, with the lowest and highest seed."
     )
     return [intro, "", *md] if md else []
+
+
+def preference_table(df: pd.DataFrame, group: str, methods: list[str]) -> list[str]:
+    """Per scenario, whether each method's behaviour follows the preference (:func:`gim.metrics.preference_response`
+    per run): the mean over the seeds with the lowest and highest, how many seeds are above 0, and the exact
+    two-sided signed-rank p of the seeds' responses against 0.  A method whose response is near 0 where the
+    oracle's is high serves one behaviour at every preference: one point of a front that has more."""
+    from gim.metrics import preference_response
+    from gim.stats import exact_signed_rank_p
+
+    part = df[df.group == group]
+    md: list[str] = []
+    for scen in report_scenarios(part):
+        rows = part[(part.scenario == scen) & part.method.isin(methods)]
+        pairs = zip(rows.preferences, rows.points, strict=True)
+        rows = rows.loc[np.array([np.size(w) > 0 and np.shape(w) == np.shape(p) for w, p in pairs], dtype=bool)]
+        shown = [m for m in methods if (rows.method == m).any()]
+        if not shown:
+            continue
+        md += [
+            f"| {scenario_label(scen)}: method | seeds | preference response (lowest to highest seed) | "
+            "seeds above 0 | signed-rank p |",
+            "| --- | --- | --- | --- | --- |",
+        ]
+        for m in shown:
+            mine = rows[rows.method == m]
+            rho = np.array([preference_response(w, p) for w, p in zip(mine.preferences, mine.points, strict=True)])
+            _, p = exact_signed_rank_p(rho)
+            md.append(
+                f"| {LABEL[m]} | {len(rho)} | {_fmt(rho.mean())} ({_fmt(rho.min())} to {_fmt(rho.max())}) | "
+                f"{int((rho > 0).sum())} | {_fmt(p, 3)} |"
+            )
+        md.append("")
+    intro = (
+        "Does the behaviour follow the preference?  Per run, Spearman's rank correlation between the test "
+        "preferences' weight on an objective and the run's mean test return on it, averaged over the objectives "
+        "(1: the more weight an objective gets, the more of it the run gathers; 0: the same behaviour at every "
+        "preference).  Where the oracle's is near 0 too, one behaviour is best at every preference (the "
+        "objectives do not conflict there); where it is high, a method near 0 covers one point of the front."
+    )
+    return [intro, "", *md] if md else []
