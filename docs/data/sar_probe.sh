@@ -9,7 +9,7 @@ set -u
 source /work/main/docs/data/frozen_worktree.sh "${1:?commit}" || exit 1
 shift
 [ $# -gt 0 ] || { echo "name the variant's overrides" >&2; exit 2; }
-LABEL=$(echo "$*" | tr ' =/' '_-+')
+LABEL=$(echo "$*" | tr ' =/' '__-')
 M=/work/main L=/work/main/runs/reproduce-$C/skills/gime R=/work/main/runs/sar-probe-$C-$LABEL PY=/work/main/.venv/bin/python
 source $M/docs/data/committed_libraries.sh
 committed_libraries $C || exit 2

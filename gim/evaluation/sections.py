@@ -418,6 +418,9 @@ def preference_table(df: pd.DataFrame, group: str, methods: list[str]) -> list[s
         "preferences' weight on an objective and the run's mean test return on it, averaged over the objectives "
         "(1: the more weight an objective gets, the more of it the run gathers; 0: the same behaviour at every "
         "preference).  Where the oracle's is near 0 too, one behaviour is best at every preference (the "
-        "objectives do not conflict there); where it is high, a method near 0 covers one point of the front."
+        "objectives do not conflict there); where it is high, a method near 0 covers one point of the front.  "
+        "The test preferences come in one order, and in the non-stationary group the objects move between their "
+        "blocks, so a response there can come from the moves as well: the floors' rows, which learn nothing, "
+        "show how much."
     )
     return [intro, "", *md] if md else []
