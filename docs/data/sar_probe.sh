@@ -16,6 +16,6 @@ committed_libraries $C || exit 2
 mkdir -p $R
 export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 PYTHONPATH=$W MLFLOW_TRACKING_URI=sqlite:///$R/mlflow.db
 echo "sar-probe start $C $* $(date -u +%FT%TZ)" >> $R/times.txt
-$PY -m gim.cli morl run -m hydra/launcher=joblib scenario=sar stationary=true method=gim_morl \
+$PY -m gim.cli morl run -m budget=default hydra/launcher=joblib scenario=sar stationary=true method=gim_morl \
   seed=0,1,2,3,4,5,6,7,8,9 "skills=$L/seed\${seed}/library" runs_dir=$R "$@" >> $R/out.log 2>> $R/err.log
 echo "sar-probe exit $? $(date -u +%FT%TZ)" >> $R/times.txt
