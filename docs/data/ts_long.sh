@@ -13,12 +13,8 @@
 set -u
 source /work/main/docs/data/frozen_worktree.sh "${1:?commit}" || exit 1
 M=/work/main L=/work/main/runs/reproduce-$C/skills/gime R=/work/main/runs/ts-long-$C PY=/work/main/.venv/bin/python
-for k in $(seq 0 9); do
-  [ -f $L/seed$k/library/manifest.json ] || {
-    echo "no library at $L/seed$k/library: C's one-commit run trains them (docs/data/reproduce_restart.sh $C)" >&2
-    exit 2
-  }
-done
+source $M/docs/data/committed_libraries.sh
+committed_libraries $C || exit 2
 mkdir -p $R
 export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 PYTHONPATH=$W MLFLOW_TRACKING_URI=sqlite:///$R/mlflow.db
 echo "ts-long start $C $(date -u +%FT%TZ)" >> $R/times.txt
