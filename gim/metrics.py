@@ -40,7 +40,7 @@ def preference_response(preferences: np.ndarray, points: np.ndarray) -> float:
     """Per run: whether its behaviour follows the preference.  For each objective, Spearman's rank correlation
     between the test preferences' weight on it and the run's mean test return on it (``points``: a row per test
     preference); the mean over the objectives.  1: the more weight an objective gets, the more of it the run
-    gathers; 0: the same behaviour at every preference.  An objective whose weights or returns do not vary counts
+    gathers; 0: returns that do not follow the preference.  An objective whose weights or returns do not vary counts
     0 (no rank order to follow)."""
     from scipy.stats import spearmanr
 

@@ -164,6 +164,7 @@ def test_the_preference_response_by_hand():
     df = pd.DataFrame(
         {
             "method": ["gim_morl", "gim_morl", "oracle", "ols"],
+            "seed": [0, 1, 0, 3],
             "scenario": ["ts"] * 4,
             "group": ["stationary"] * 4,
             "points": [follows, against, follows, follows],
@@ -176,6 +177,7 @@ def test_the_preference_response_by_hand():
     assert "| GIM-MORL | 2 | 0.25 (-0.50 to 1.00) | 1 | 1.000 |" in md
     assert "| oracle | 1 | 1.00 (1.00 to 1.00) | 1 | 1.000 |" in md
     assert not any(line.startswith("| OLS") for line in md)
+    assert "Left out, their records holding no test preference per test return: OLS seed 3." in md
     assert preference_table(df, "nonstationary", ["gim_morl"]) == []
 
 

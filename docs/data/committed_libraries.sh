@@ -1,4 +1,5 @@
-# Sourced by the scripts that read a one-commit run's GIME libraries (sar_long.sh, ts_long_restart.sh):
+# Sourced by the scripts that read a one-commit run's GIME libraries (sar_long.sh, ts_long.sh, ts_long_restart.sh,
+# sar_probe.sh):
 #   committed_libraries C   -> exit status 0 when runs/reproduce-C/skills/gime/seed<k>/library, k = 0-9, hold the
 # weights committed in docs/data/reproduce-C/skills/gime/seed<k>/library.sha256 (a records-only unpack restores the
 # manifest, not the weights; phase 1 differs between CPUs, so other libraries cannot stand in); else a line on

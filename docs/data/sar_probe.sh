@@ -9,13 +9,13 @@ set -u
 source /work/main/docs/data/frozen_worktree.sh "${1:?commit}" || exit 1
 shift
 [ $# -gt 0 ] || { echo "name the variant's overrides" >&2; exit 2; }
-LABEL=$(echo "$*" | tr ' =/' '__-')
+LABEL=$(echo "$*" | tr -c 'A-Za-z0-9._\n-' '_')
 M=/work/main L=/work/main/runs/reproduce-$C/skills/gime R=/work/main/runs/sar-probe-$C-$LABEL PY=/work/main/.venv/bin/python
 source $M/docs/data/committed_libraries.sh
 committed_libraries $C || exit 2
-mkdir -p $R
+mkdir -p "$R"
 export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 PYTHONPATH=$W MLFLOW_TRACKING_URI=sqlite:///$R/mlflow.db
-echo "sar-probe start $C $* $(date -u +%FT%TZ)" >> $R/times.txt
+echo "sar-probe start $C $* $(date -u +%FT%TZ)" >> "$R/times.txt"
 $PY -m gim.cli morl run -m budget=default hydra/launcher=joblib scenario=sar stationary=true method=gim_morl \
-  seed=0,1,2,3,4,5,6,7,8,9 "skills=$L/seed\${seed}/library" runs_dir=$R "$@" >> $R/out.log 2>> $R/err.log
-echo "sar-probe exit $? $(date -u +%FT%TZ)" >> $R/times.txt
+  seed=0,1,2,3,4,5,6,7,8,9 "skills=$L/seed\${seed}/library" "runs_dir=$R" "$@" >> "$R/out.log" 2>> "$R/err.log"
+echo "sar-probe exit $? $(date -u +%FT%TZ)" >> "$R/times.txt"

@@ -385,8 +385,10 @@ def objective_table(df: pd.DataFrame, group: str, methods: list[str]) -> list[st
 def preference_table(df: pd.DataFrame, group: str, methods: list[str]) -> list[str]:
     """Per scenario, whether each method's behaviour follows the preference (:func:`gim.metrics.preference_response`
     per run): the mean over the seeds with the lowest and highest, how many seeds are above 0, and the exact
-    two-sided signed-rank p of the seeds' responses against 0.  A method whose response is near 0 where the
-    oracle's is high serves one behaviour at every preference: one point of a front that has more."""
+    two-sided signed-rank p of the seeds' responses against 0 (uncorrected: a description, no verdict).  A method
+    whose response is near 0 where the oracle's is high has returns that do not follow the trade-off the front
+    offers.  Records without test preferences (or with a preference per row that does not match their returns) are
+    left out and named under the table."""
     from gim.metrics import preference_response
     from gim.stats import exact_signed_rank_p
 
@@ -395,7 +397,9 @@ def preference_table(df: pd.DataFrame, group: str, methods: list[str]) -> list[s
     for scen in report_scenarios(part):
         rows = part[(part.scenario == scen) & part.method.isin(methods)]
         pairs = zip(rows.preferences, rows.points, strict=True)
-        rows = rows.loc[np.array([np.size(w) > 0 and np.shape(w) == np.shape(p) for w, p in pairs], dtype=bool)]
+        keep = np.array([np.size(w) > 0 and np.shape(w) == np.shape(p) for w, p in pairs], dtype=bool)
+        left = [f"{LABEL[m]} seed {s}" for m, s in zip(rows.method[~keep], rows.seed[~keep], strict=True)]
+        rows = rows.loc[keep]
         shown = [m for m in methods if (rows.method == m).any()]
         if not shown:
             continue
@@ -412,15 +416,19 @@ def preference_table(df: pd.DataFrame, group: str, methods: list[str]) -> list[s
                 f"| {LABEL[m]} | {len(rho)} | {_fmt(rho.mean())} ({_fmt(rho.min())} to {_fmt(rho.max())}) | "
                 f"{int((rho > 0).sum())} | {_fmt(p, 3)} |"
             )
+        if left:
+            md += ["", "Left out, their records holding no test preference per test return: " + ", ".join(left) + "."]
         md.append("")
     intro = (
         "Does the behaviour follow the preference?  Per run, Spearman's rank correlation between the test "
         "preferences' weight on an objective and the run's mean test return on it, averaged over the objectives "
-        "(1: the more weight an objective gets, the more of it the run gathers; 0: the same behaviour at every "
-        "preference).  Where the oracle's is near 0 too, one behaviour is best at every preference (the "
-        "objectives do not conflict there); where it is high, a method near 0 covers one point of the front.  "
-        "The test preferences come in one order, and in the non-stationary group the objects move between their "
-        "blocks, so a response there can come from the moves as well: the floors' rows, which learn nothing, "
-        "show how much."
+        "(1: the more weight an objective gets, the more of it the run gathers; 0: returns that do not follow the "
+        "preference); the signed-rank p against 0 is uncorrected, a description and no verdict.  Where the "
+        "oracle's is near 0 too, one behaviour is best at every preference (the objectives do not conflict there); "
+        "where it is high, a method near 0 does not follow the trade-off the front offers.  The test preferences "
+        "come in one order (the weight on the first objective rises with the block), the learners go on learning "
+        "through the test blocks, and in the non-stationary group the objects move between them, so a response "
+        "can also come from the order: a gain on both objectives over the blocks mostly cancels in the average, "
+        "and random skills, which learns nothing and moves, shows how much the moves give."
     )
     return [intro, "", *md] if md else []
