@@ -3,19 +3,22 @@
 # the GIME libraries of C's one-commit run, under a variant of the rules (the remaining arguments: Hydra overrides,
 # e.g. protocol.test_learning=false): a diagnostic beside the one-commit run, not a result of the comparison (only
 # GIM-MORL runs; the floors' and the other methods' records are the one-commit run's).  Its records go to
-# runs/sar-probe-C-LABEL (LABEL: the overrides, joined).  Resumable.  Run from /work/main:
+# runs/sar-probe-C-LABEL (LABEL: the overrides, joined).  METHODS (default gim_morl) names other methods, e.g. the
+# floors and the oracle under the same variant, so that they play the same episodes.  Resumable.  Run from /work/main:
 #   nohup bash docs/data/sar_probe.sh d4b6944 protocol.test_learning=false > /tmp/sar-probe.log 2>&1 &
+# BUDGET (default: default) picks another budget; its name then leads LABEL.
 set -u
 source /work/main/docs/data/frozen_worktree.sh "${1:?commit}" || exit 1
 shift
 [ $# -gt 0 ] || { echo "name the variant's overrides" >&2; exit 2; }
-LABEL=$(echo "$*" | tr -c 'A-Za-z0-9._\n-' '_')
+B=${BUDGET:-default}
+LABEL=$([ "$B" = default ] || echo -n "$B-")$(echo "$*" | tr -c 'A-Za-z0-9._\n-' '_')
 M=/work/main L=/work/main/runs/reproduce-$C/skills/gime R=/work/main/runs/sar-probe-$C-$LABEL PY=/work/main/.venv/bin/python
 source $M/docs/data/committed_libraries.sh
 committed_libraries $C || exit 2
 mkdir -p "$R"
 export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 PYTHONPATH=$W MLFLOW_TRACKING_URI=sqlite:///$R/mlflow.db
 echo "sar-probe start $C $* $(date -u +%FT%TZ)" >> "$R/times.txt"
-$PY -m gim.cli morl run -m budget=default hydra/launcher=joblib scenario=sar stationary=true method=gim_morl \
+$PY -m gim.cli morl run -m budget=$B hydra/launcher=joblib scenario=sar stationary=true method=${METHODS:-gim_morl} \
   seed=0,1,2,3,4,5,6,7,8,9 "skills=$L/seed\${seed}/library" "runs_dir=$R" "$@" >> "$R/out.log" 2>> "$R/err.log"
 echo "sar-probe exit $? $(date -u +%FT%TZ)" >> "$R/times.txt"
