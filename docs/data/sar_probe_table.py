@@ -30,12 +30,12 @@ def sums(folder: Path, method: str) -> dict[int, float]:
     return out
 
 
-def test_shares(folder: Path) -> tuple[np.ndarray, float, float]:
+def test_shares(folder: Path, method: str = "gim_morl") -> tuple[np.ndarray, float, float]:
     """Mean test return per objective over runs and episodes, and the shares of test episodes with a fire entry
     and with a victim found."""
     rows = [
         r
-        for f in sorted((folder / "morl/sar/stationary/gim_morl").glob("seed*/episodes.csv"))
+        for f in sorted((folder / "morl/sar/stationary" / method).glob("seed*/episodes.csv"))
         for r in csv.DictReader(f.open())
         if r["phase"] == "test"
     ]
@@ -49,7 +49,12 @@ def main(argv: list[str]) -> int:
         return 2
     floors_dir = Path(argv[0])
     floors = {f: sums(floors_dir, f) for f in ("random_actions", "random_skills")}
-    print("floors: " + ", ".join(f"{f} {np.mean(list(v.values())):.2f}" for f, v in floors.items()))
+    for f, v in floors.items():
+        mean, fire, victim = test_shares(floors_dir, f)
+        print(
+            f"floor {f}: {np.mean(list(v.values())):.2f}; victim {mean[0]:.2f}, fire {mean[1]:.2f}, "
+            f"fire eps {fire:.3f}, victim eps {victim:.3f}"
+        )
     print("folder | GIM-MORL | ahead of random actions / skills | learned | victim | fire | fire eps | victim eps")
     for arg in argv[1:]:
         folder = Path(arg)
