@@ -19,7 +19,10 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import torch as th
 from safetensors.numpy import load_file
+
+from gim.morl.hddpg import skill_index
 
 
 def mlp(params: dict, prefix: str):
@@ -36,9 +39,8 @@ def mlp(params: dict, prefix: str):
 
 
 def decode(values: np.ndarray, n: int) -> np.ndarray:
-    """:func:`gim.morl.hddpg.decode_skill` on an array."""
-    v = np.clip(values, -1.0, 1.0)
-    return np.minimum(n - 1, np.floor((v + 1.0) / 2.0 * n).astype(int))
+    """HDDPG's decoding of actions on the skill line (:func:`gim.morl.hddpg.skill_index`), on a numpy array."""
+    return skill_index(th.as_tensor(values, dtype=th.float32).reshape(-1, 1), n).numpy()[:, 0]
 
 
 def probe(folder: Path, member: str = "current") -> dict[str, float]:

@@ -13,21 +13,18 @@ find a victim.
 from __future__ import annotations
 
 import csv
-import json
 import sys
 from pathlib import Path
 
 import numpy as np
 
+from gim.evaluation.records import load_records, morl_frame, per_seed
 from gim.evaluation.verdicts import learned
 
 
 def sums(folder: Path, method: str) -> dict[int, float]:
-    out = {}
-    for f in sorted((folder / "morl/sar/stationary" / method).glob("seed*/summary.json")):
-        d = json.loads(f.read_text())
-        out[int(d["seed"])] = float(d["sum_of_median_rewards"])
-    return out
+    """Per seed, a method's sum of median rewards on SAR stationary, read as the report reads the records."""
+    return per_seed(morl_frame(load_records(folder)), method, "sar", "stationary", "sum_median")
 
 
 def test_shares(folder: Path, method: str = "gim_morl") -> tuple[np.ndarray, float, float]:
