@@ -359,9 +359,17 @@ def _optimiser(ddpg, device: str) -> dict:
 
 
 def deterministic_actor(model):
-    """``obs -> action`` with the model's actor and no noise (a policy served without learning)."""
+    """``obs -> action`` with the model's actor and no noise (a policy served without learning); a model that acts
+    by its critic (HDDPG with ``acting="critic"``) serves its critic's best skill."""
     import torch
 
+    if getattr(model, "acting", "actor") == "critic":
+        device = model.device
+
+        def greedy(obs):
+            return model.greedy_actions(torch.as_tensor(obs, device=device).unsqueeze(0)).cpu().numpy()[0]
+
+        return greedy
     actor, device = model.actor, model.device
 
     def act(obs):

@@ -268,6 +268,11 @@ class HDDPGCritic(str, Enum):
     skills = "skills"  # Q(s, .) over the skills, max over skills in the TD target (the paper's TD error)
 
 
+class HDDPGActing(str, Enum):
+    actor = "actor"  # the actor's output plus OU noise, decoded (Algorithm 2)
+    critic = "critic"  # the centre of the critic's best skill plus OU noise, decoded (needs critic=skills)
+
+
 class SkillOrder(str, Enum):
     paper = "paper"  # the skill line in the paper's table order
     behaviour = "behaviour"  # neighbours behave alike, idle skills dropped (gim.skills.check.behaviour_order)
@@ -286,6 +291,10 @@ class GIMMORLConfig(RFPBMethodConfig):
     # with the max over skills in the target (the paper's TD error, eq. delta; gim.morl.hddpg.SkillCriticHDDPG).
     # The project's default is `skills`: the continuous critic saturated the actor (docs/results.md)
     critic: HDDPGCritic = HDDPGCritic.skills
+    # how HDDPG chooses a skill, in training and testing: its actor's output (Algorithm 2), or the critic's best
+    # skill, the argmax of the max in the critic's TD target (critic=skills only; gim.morl.hddpg.SkillCriticHDDPG).
+    # Both add the same OU noise; the project's option, measured in docs/results.md
+    acting: HDDPGActing = HDDPGActing.actor
 
 
 class DriftDetector(str, Enum):

@@ -113,6 +113,11 @@ CASES = [
         ["morl", "run", "method.critic=discrete"],
         "gim: error: bad value 'discrete' for method.c",
     ),
+    (
+        "acting by a continuous critic",
+        ["morl", "run", "method.critic=continuous", "method.acting=critic"],
+        "gim: error: method.acting=critic needs the critic over the skills (method.critic=skills)",
+    ),
     # every numeric key has a range (gim/ranges.py), checked before anything runs
     ("control period 0", ["morl", "run", "env.sim.control_period=0"], "gim: error: env.sim.control_period must be "),
     (

@@ -135,6 +135,7 @@ def test_one_rule_for_all_names_every_rule_that_differs_from_the_paper():
         "test_learning": TEST_LEARNING[True],
         "blocks_between_moves": 4.0,
         "hddpg_critic": str(compose(["budget=default"]).method.critic.value),
+        "hddpg_acting": "actor",
         "skill_order": str(compose(["budget=default"]).method.skill_order.value),
     }
     # the paper budget differs in online test learning for every method (the project's rule) and in GIM-MORL's
@@ -149,6 +150,9 @@ def test_one_rule_for_all_names_every_rule_that_differs_from_the_paper():
         [rules_of(compose(["budget=paper", "method.critic=continuous", "method.skill_order=paper"]))]
     ) == [PAPER_RULES["test_learning"][1].format(value=TEST_LEARNING[True])]
     assert "the project's rule" in TEST_LEARNING[True]
+    acting = rule_differences([rules_of(compose(["budget=paper", "method.acting=critic"]))])
+    assert PAPER_RULES["hddpg_acting"][1].format(value="critic") in acting
+    assert "GIM-MORL's HDDPG chooses skills by its critic (Algorithm 2" in acting[2]
     lines = rule_differences([default, default])
     assert len(lines) == 4 and lines[0].startswith("every learner keeps its replay buffer")
     # every learner, HDDPG included, makes one gradient step per control step

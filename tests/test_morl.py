@@ -416,6 +416,75 @@ def test_the_skill_critic_learns_the_best_skill_and_the_actor_follows_it(tmp_pat
     env.close()
 
 
+def test_hddpg_acting_by_its_critic_chooses_the_critics_best_skill(tmp_path):
+    """``acting="critic"``: the centre of the critic's best skill's interval, plus the noise in training, without
+    it when served; a member rebuilt from the policy's critic weights chooses the same."""
+    from gim.ddpg import deterministic_actor, quiet_logger
+    from gim.morl.hddpg import SkillCriticHDDPG
+    from gim.morl.playback import CriticsChoice, actor_from_params
+
+    lib = constant_library(tmp_path)
+    env = SkillExecution(make_env(compose(["scenario=ts"])), lib, np.array([0.5, 0.5]), 5, 0.99)
+    model = SkillCriticHDDPG(
+        "MlpPolicy", env, policy_kwargs={"net_arch": [32]}, learning_starts=0, batch_size=32, seed=0, device="cpu",
+        acting="critic",
+    )  # fmt: skip
+    model.set_logger(quiet_logger())
+    obs = np.zeros(144, dtype=np.float32)
+    with torch.no_grad():  # the critic's output: skill 6 best everywhere; the actor points at skill 0
+        model.critic.qf0[-1].bias.copy_(torch.arange(10.0) == 6)
+        model.critic.qf0[-1].weight.zero_()
+        model.actor.mu[-2].bias.fill_(-5.0)
+        model.actor.mu[-2].weight.zero_()
+    model._last_obs = obs.reshape(1, -1)
+    centre = -1 + (2 * 6 + 1) / 10  # 0.3
+    action, buffer_action = model._sample_action(0, None, 1)
+    assert action.shape == (1, 1) and action[0, 0] == pytest.approx(centre) and buffer_action[0, 0] == action[0, 0]
+    assert deterministic_actor(model)(obs)[0] == pytest.approx(centre)
+    assert decode_skill(float(deterministic_actor(model)(obs)[0]), 10) == 6
+    from stable_baselines3.common.noise import OrnsteinUhlenbeckActionNoise
+
+    noise = OrnsteinUhlenbeckActionNoise(np.zeros(1), np.full(1, 0.1))
+    noisy = [model._sample_action(0, noise, 1)[0][0, 0] for _ in range(50)]
+    assert len(set(noisy)) == 50 and all(-1 <= a <= 1 for a in noisy)  # OU noise around 0.3
+    assert model.actor_follows_critic(np.stack([obs, obs + 1])) == 0.0  # the actor's skill 0 is not the critic's 6
+    assert np.isnan(model.actor_follows_critic(np.zeros((0, 144))))
+    member = actor_from_params({k: v for k, v in model.policy.state_dict().items() if k.startswith("critic.qf0.")})
+    assert isinstance(member, CriticsChoice) and member.n_skills == 10
+    assert member(torch.as_tensor(obs).unsqueeze(0)).item() == pytest.approx(centre)
+    model.acting = "actor"  # the actor's output again: skill 0
+    assert decode_skill(float(deterministic_actor(model)(obs)[0]), 10) == 0
+    with pytest.raises(ValueError, match="acting must be"):
+        SkillCriticHDDPG("MlpPolicy", env, acting="random")
+    env.close()
+
+
+def test_gim_morl_acting_by_its_critic_keeps_its_critic_in_the_coverage_set(tmp_path, monkeypatch):
+    from gim.morl.coverage_set import CoverageSetAgent
+    from gim.morl.playback import actor_from_params
+
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path}/mlflow.db")
+    lib = constant_library(tmp_path)
+    cfg = compose(
+        ["method=gim_morl", "method.acting=critic", "method.skill_order=paper", f"skills={tmp_path / 'lib'}",
+         f"runs_dir={tmp_path}"]
+    )  # fmt: skip
+    summary = run_protocol(cfg, progress=False)
+    assert summary["rules"]["hddpg_acting"] == "critic"
+    assert 0 <= summary["method_metrics"]["hddpg_actor_follows_critic"] <= 1
+    folder = tmp_path / "morl" / "ts" / "stationary" / "gim_morl" / "seed0"
+    agent = CoverageSetAgent(folder)
+    w = np.asarray(agent.run.test_preferences[0])
+    member = agent.member(w)
+    assert any(k.startswith("critic.qf0.") for k in member.params)
+    env = agent.env()
+    obs, _ = env.reset(seed=0)
+    q = actor_from_params(member.params).q(torch.as_tensor(obs).reshape(1, -1))
+    best = int(q.argmax())  # the paper's line: interval j is library skill j
+    np.testing.assert_allclose(agent.eval(obs, w), lib.act(best, obs))
+    env.close()
+
+
 def test_gim_morl_counts_its_skill_choices_on_its_skill_line(tmp_path, monkeypatch):
     monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path}/mlflow.db")
     constant_library(tmp_path)

@@ -6,19 +6,21 @@
 # runs/sar-probe-C-LABEL (LABEL: the overrides, joined).  METHODS (default gim_morl) names other methods, e.g. the
 # floors and the oracle under the same variant, so that they play the same episodes.  Resumable.  Run from /work/main:
 #   nohup bash docs/data/sar_probe.sh d4b6944 protocol.test_learning=false > /tmp/sar-probe.log 2>&1 &
-# BUDGET (default: default) picks another budget; its name then leads LABEL.
+# BUDGET (default: default) picks another budget; its name then leads LABEL.  SCENARIO (default sar) picks another
+# scenario: records in runs/SCENARIO-probe-C-LABEL.  LIBS (default C) takes the libraries of another commit's
+# one-commit run, for code committed after it (e.g. an option that run did not have; phase 1 unchanged).
 set -u
 source /work/main/docs/data/frozen_worktree.sh "${1:?commit}" || exit 1
 shift
 [ $# -gt 0 ] || { echo "name the variant's overrides" >&2; exit 2; }
-B=${BUDGET:-default}
+B=${BUDGET:-default} S=${SCENARIO:-sar} K=${LIBS:-$C}
 LABEL=$([ "$B" = default ] || echo -n "$B-")$(echo "$*" | tr -c 'A-Za-z0-9._\n-' '_')
-M=/work/main L=/work/main/runs/reproduce-$C/skills/gime R=/work/main/runs/sar-probe-$C-$LABEL PY=/work/main/.venv/bin/python
+M=/work/main L=/work/main/runs/reproduce-$K/skills/gime R=/work/main/runs/$S-probe-$C-$LABEL PY=/work/main/.venv/bin/python
 source $M/docs/data/committed_libraries.sh
-committed_libraries $C || exit 2
+committed_libraries $K || exit 2
 mkdir -p "$R"
 export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 PYTHONPATH=$W MLFLOW_TRACKING_URI=sqlite:///$R/mlflow.db
-echo "sar-probe start $C $* $(date -u +%FT%TZ)" >> "$R/times.txt"
-$PY -m gim.cli morl run -m budget=$B hydra/launcher=joblib scenario=sar stationary=true method=${METHODS:-gim_morl} \
+echo "$S-probe start $C (libraries $K) $* $(date -u +%FT%TZ)" >> "$R/times.txt"
+$PY -m gim.cli morl run -m budget=$B hydra/launcher=joblib scenario=$S stationary=true method=${METHODS:-gim_morl} \
   seed=0,1,2,3,4,5,6,7,8,9 "skills=$L/seed\${seed}/library" "runs_dir=$R" "$@" >> "$R/out.log" 2>> "$R/err.log"
-echo "sar-probe exit $? $(date -u +%FT%TZ)" >> "$R/times.txt"
+echo "$S-probe exit $? $(date -u +%FT%TZ)" >> "$R/times.txt"

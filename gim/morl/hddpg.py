@@ -132,6 +132,11 @@ class HDDPG(LeanUpdate, ActsFromTheStart, LeanActing, DDPG):
             super().__init__(policy, env, gamma=self.step_gamma**self.skill_steps, **kwargs)
 
 
+def skill_centre(index, n_skills: int):
+    """The centre of interval ``index`` of a line of ``n_skills`` equal intervals of [-1, 1] (a torch tensor)."""
+    return -1.0 + (2.0 * index.float() + 1.0) / n_skills
+
+
 def skill_index(actions, n_skills: int):
     """:func:`decode_skill` on a batch of actions (a torch tensor of shape (batch, 1)): the bins' indices."""
     import torch as th
@@ -186,11 +191,20 @@ class SkillCriticHDDPG(HDDPG):
     best skill's interval of the line), so its tanh output stays inside the line and never saturates.  Acting
     is HDDPG's: ``mu(s)`` plus OU noise, decoded.  Everything else (replay, targets' soft update, the semi-MDP
     discount) is HDDPG's.
+
+    ``acting="critic"`` (``method.acting=critic``) acts by the critic instead: the centre of the critic's best
+    skill's interval plus the same OU noise, decoded, in training and in testing (:meth:`greedy_actions`, and
+    :func:`gim.ddpg.deterministic_actor` without noise).  The actor still learns its regression (its
+    pre-tanh metric and :meth:`actor_follows_critic` stay measurable) but chooses nothing.
     """
 
     policy_aliases = {"MlpPolicy": SkillPolicy}
+    acting = "actor"
 
-    def __init__(self, policy, env, *args, **kwargs) -> None:
+    def __init__(self, policy, env, *args, acting: str = "actor", **kwargs) -> None:
+        if acting not in ("actor", "critic"):
+            raise ValueError(f"acting must be 'actor' or 'critic' (got {acting!r})")
+        self.acting = acting
         if kwargs.get("skill_library") is not None:
             n = len(kwargs["skill_library"].names)
         elif hasattr(env, "get_attr"):  # a vector env around a SkillExecution
@@ -199,6 +213,39 @@ class SkillCriticHDDPG(HDDPG):
             n = len(env.get_wrapper_attr("line"))
         kwargs["policy_kwargs"] = dict(kwargs.get("policy_kwargs") or {}, n_skills=n)
         super().__init__(policy, env, *args, **kwargs)
+
+    def greedy_actions(self, obs):
+        """The centre of the critic's best skill's interval of the line, per observation (a tensor batch)."""
+        import torch as th
+
+        with th.no_grad():
+            return skill_centre(self.critic.q_all(obs).argmax(dim=1, keepdim=True), self.critic.n_skills)
+
+    def _sample_action(self, learning_starts, action_noise=None, n_envs=1):
+        if self.acting != "critic":
+            return super()._sample_action(learning_starts, action_noise, n_envs)
+        import torch as th
+
+        # from the first decision (as ActsFromTheStart), the critic's best skill plus the noise, clipped as SB3 does
+        obs = np.array(self._last_obs).reshape((-1, *self.observation_space.shape))
+        actions = self.greedy_actions(th.as_tensor(obs, device=self.device)).cpu().numpy()
+        actions = actions.reshape((-1, *self.action_space.shape))
+        if action_noise is not None:
+            actions = np.minimum(np.maximum(actions + action_noise(), -1), 1)
+        return actions, actions
+
+    def actor_follows_critic(self, observations: np.ndarray) -> float:
+        """The share of ``observations`` at which the actor's output decodes to the critic's best skill (nan for
+        none): 1 when the actor has learned its regression, 1 / n by chance."""
+        import torch as th
+
+        if len(observations) == 0:
+            return float("nan")
+        n = self.critic.n_skills
+        with th.no_grad():
+            obs = th.as_tensor(np.asarray(observations), device=self.device)
+            best = self.critic.q_all(obs).argmax(dim=1, keepdim=True)
+            return float((skill_index(self.actor(obs), n) == best).float().mean())
 
     def train(self, gradient_steps: int, batch_size: int = 100) -> None:
         import torch as th

@@ -96,10 +96,48 @@ def parse_weights(text: str) -> np.ndarray:
         raise UserError(f"malformed preference '{text}'; write weights like preference=0.3,0.7") from exc
 
 
+class CriticsChoice:
+    """A member that acts by its critic over the skills (GIM-MORL with ``method.acting=critic``): ``obs -> the
+    centre of the best skill's interval``, as :meth:`gim.morl.hddpg.SkillCriticHDDPG.greedy_actions` serves it."""
+
+    def __init__(self, q) -> None:
+        self.q = q
+        self.n_skills = int(q[-1].out_features)
+
+    def __call__(self, obs):
+        import torch
+
+        from gim.morl.hddpg import skill_centre
+
+        with torch.no_grad():
+            return skill_centre(self.q(obs.float()).argmax(dim=1, keepdim=True), self.n_skills)
+
+
+def critic_from_params(params: dict[str, Any]) -> CriticsChoice:
+    """The critic over the skills (``critic.qf0``: Linear-ReLU ..., Linear) of a member's parameters."""
+    from torch import nn
+
+    qf = {k[len("critic.qf0.") :]: v for k, v in params.items() if k.startswith("critic.qf0.")}
+    layers = sorted(int(k.split(".")[0]) for k in qf if k.endswith(".weight"))
+    modules: list[nn.Module] = []
+    for j, i in enumerate(layers):
+        out_features, in_features = qf[f"{i}.weight"].shape
+        modules.append(nn.Linear(in_features, out_features))
+        if j < len(layers) - 1:
+            modules.append(nn.ReLU())
+    net = nn.Sequential(*modules)
+    net.load_state_dict(qf)  # SB3's create_mlp: a Linear at every even index, as here
+    net.eval()
+    return CriticsChoice(net)
+
+
 def actor_from_params(params: dict[str, Any]):
-    """The deterministic actor (SB3's ``actor.mu``: Linear-ReLU ..., Linear-Tanh) of a member's parameters."""
+    """The deterministic actor (SB3's ``actor.mu``: Linear-ReLU ..., Linear-Tanh) of a member's parameters; a
+    member that keeps its critic over the skills (``method.acting=critic``) acts by it (:class:`CriticsChoice`)."""
     from gim.skills.library import actor_network
 
+    if any(k.startswith("critic.qf0.") for k in params):
+        return critic_from_params(params)
     mu = {k[len("actor.mu.") :]: v for k, v in params.items() if k.startswith("actor.mu.")}
     layers = sorted(int(k.split(".")[0]) for k in mu if k.endswith(".weight"))
     if not layers:

@@ -88,6 +88,13 @@ def check_learner(cfg: DictConfig) -> None:
     HDDPG's critic over the skills and TLO's autograd path do not compute it, so phase 2 keeps DDPG's loss."""
     from omegaconf import OmegaConf
 
+    acting = OmegaConf.select(cfg, "method.acting", default=None)
+    critic = OmegaConf.select(cfg, "method.critic", default=None)
+    if str(getattr(acting, "value", acting)) == "critic" and str(getattr(critic, "value", critic)) != "skills":
+        raise UserError(
+            "method.acting=critic needs the critic over the skills (method.critic=skills): a continuous critic "
+            "has no best skill to act by"
+        )
     penalty = OmegaConf.select(cfg, "method.ddpg.pre_tanh_penalty", default=0.0)
     if penalty:
         raise UserError(

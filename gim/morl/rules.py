@@ -47,6 +47,11 @@ PAPER_RULES: dict[str, tuple[Any, str]] = {
         "GIM-MORL's HDDPG critic: {value} (Algorithm 2: Q of the actor's continuous output; 'skills' is the paper's "
         "TD error with the max over skills)",
     ),
+    "hddpg_acting": (
+        "actor",
+        "GIM-MORL's HDDPG chooses skills by its {value} (Algorithm 2: the actor's output plus noise; 'critic': the "
+        "critic's best skill plus the same noise)",
+    ),
     "skill_order": ("paper", "GIM-MORL's skill line: {value} order (the paper's table order: 'paper')"),
     # recorded by runs under rules version 1 only (kept so that such runs are described as what they were)
     "atomic_train_freq": (
@@ -87,7 +92,7 @@ def rules_of(cfg) -> dict[str, Any]:
         "blocks_between_moves": float(cfg.env.nonstationary.every_episodes) / int(cfg.protocol.episodes_per_preference),
         **{
             rule: str(getattr(cfg.method[key], "value", cfg.method[key]))
-            for rule, key in (("hddpg_critic", "critic"), ("skill_order", "skill_order"))
+            for rule, key in (("hddpg_critic", "critic"), ("hddpg_acting", "acting"), ("skill_order", "skill_order"))
             if key in cfg.method
         },
     }

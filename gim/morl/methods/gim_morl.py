@@ -80,8 +80,14 @@ class GIMMORL(IMMORL):
 
     def optimiser_class(self):
         critic = str(getattr(self.cfg.method.critic, "value", self.cfg.method.critic))
-        cls = SkillCriticHDDPG if critic == "skills" else HDDPG
-        return cls, {"skill_steps": int(self.cfg.method.skill_steps)}
+        if critic != "skills":
+            return HDDPG, {"skill_steps": int(self.cfg.method.skill_steps)}
+        return SkillCriticHDDPG, {"skill_steps": int(self.cfg.method.skill_steps), "acting": self.acting()}
+
+    def acting(self) -> str:
+        """How HDDPG chooses its skills (``method.acting``): its actor's output, or its critic's best skill."""
+        acting = self.cfg.method.get("acting", "actor")
+        return str(getattr(acting, "value", acting))
 
     def train_block(self, block, episodes):
         self.env.phase = "train"
@@ -117,4 +123,16 @@ class GIMMORL(IMMORL):
         n = buf.size()
         idx = np.linspace(0, n - 1, num=min(n, 2000)).astype(int) if n else np.array([], dtype=int)
         obs = buf.observations[idx, 0] if n else np.zeros((0, self.recorder.observation_space.shape[0]))
-        return {"hddpg_pre_tanh_abs_mean": pre_tanh_abs_mean(self.model, obs)}
+        out = {"hddpg_pre_tanh_abs_mean": pre_tanh_abs_mean(self.model, obs)}
+        if isinstance(self.model, SkillCriticHDDPG):
+            out["hddpg_actor_follows_critic"] = self.model.actor_follows_critic(obs)
+        return out
+
+    def coverage_set(self):
+        """IM-MORL's members; acting by the critic, each member keeps its critic too (it is the policy)."""
+        members = super().coverage_set()
+        if self.acting() == "critic":
+            for m in members:
+                s = self.store.policies[tuple(m.region)]
+                m.params.update({k: v for k, v in s.params.items() if k.startswith("critic.qf0.")})
+        return members
