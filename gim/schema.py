@@ -293,8 +293,9 @@ class GIMMORLConfig(RFPBMethodConfig):
     critic: HDDPGCritic = HDDPGCritic.skills
     # how HDDPG chooses a skill, in training and testing: its actor's output (Algorithm 2), or the critic's best
     # skill, the argmax of the max in the critic's TD target (critic=skills only; gim.morl.hddpg.SkillCriticHDDPG).
-    # Both add the same OU noise; the project's option, measured in docs/results.md
-    acting: HDDPGActing = HDDPGActing.actor
+    # Both add the same OU noise.  The project's default is `critic`: the actor followed its critic in about a
+    # third of the states or fewer, and on SAR it kept entering fire (docs/results.md)
+    acting: HDDPGActing = HDDPGActing.critic
 
 
 class DriftDetector(str, Enum):

@@ -135,26 +135,32 @@ def test_one_rule_for_all_names_every_rule_that_differs_from_the_paper():
         "test_learning": TEST_LEARNING[True],
         "blocks_between_moves": 4.0,
         "hddpg_critic": str(compose(["budget=default"]).method.critic.value),
-        "hddpg_acting": "actor",
+        "hddpg_acting": "critic",
         "skill_order": str(compose(["budget=default"]).method.skill_order.value),
     }
     # the paper budget differs in online test learning for every method (the project's rule) and in GIM-MORL's
-    # HDDPG: a critic over the skills and the behaviour-ordered skill line (the project's defaults)
+    # HDDPG: a critic over the skills that it acts by, and the behaviour-ordered skill line (the project's defaults)
     paper = rules_of(compose(["budget=paper"]))
     assert rule_differences([paper]) == [
         PAPER_RULES["test_learning"][1].format(value=TEST_LEARNING[True]),
         PAPER_RULES["hddpg_critic"][1].format(value="skills"),
+        PAPER_RULES["hddpg_acting"][1].format(value="critic"),
         PAPER_RULES["skill_order"][1].format(value="behaviour"),
     ]
     assert rule_differences(
-        [rules_of(compose(["budget=paper", "method.critic=continuous", "method.skill_order=paper"]))]
+        [
+            rules_of(
+                compose(["budget=paper", "method.critic=continuous", "method.acting=actor", "method.skill_order=paper"])
+            )
+        ]
     ) == [PAPER_RULES["test_learning"][1].format(value=TEST_LEARNING[True])]
     assert "the project's rule" in TEST_LEARNING[True]
-    acting = rule_differences([rules_of(compose(["budget=paper", "method.acting=critic"]))])
-    assert PAPER_RULES["hddpg_acting"][1].format(value="critic") in acting
-    assert "GIM-MORL's HDDPG chooses skills by its critic (Algorithm 2" in acting[2]
+    assert "GIM-MORL's HDDPG chooses skills by its critic (Algorithm 2" in PAPER_RULES["hddpg_acting"][1].format(
+        value="critic"
+    )
+    assert not any("chooses skills" in x for x in rule_differences([rules_of(compose(["method.acting=actor"]))]))
     lines = rule_differences([default, default])
-    assert len(lines) == 4 and lines[0].startswith("every learner keeps its replay buffer")
+    assert len(lines) == 5 and lines[0].startswith("every learner keeps its replay buffer")
     # every learner, HDDPG included, makes one gradient step per control step
     for m in ("gim_morl", "im_morl", "ols", "tlo", "gim_morl_drift", "capql"):
         assert updates_per_control_step(compose([f"method={m}", "budget=default"])) == 1.0

@@ -93,7 +93,7 @@ def check_learner(cfg: DictConfig) -> None:
     if str(getattr(acting, "value", acting)) == "critic" and str(getattr(critic, "value", critic)) != "skills":
         raise UserError(
             "method.acting=critic needs the critic over the skills (method.critic=skills): a continuous critic "
-            "has no best skill to act by"
+            "has no best skill to act by; with method.critic=continuous set method.acting=actor"
         )
     penalty = OmegaConf.select(cfg, "method.ddpg.pre_tanh_penalty", default=0.0)
     if penalty:
