@@ -442,6 +442,8 @@ def test_hddpg_acting_by_its_critic_chooses_the_critics_best_skill(tmp_path):
     assert action.shape == (1, 1) and action[0, 0] == pytest.approx(centre) and buffer_action[0, 0] == action[0, 0]
     assert deterministic_actor(model)(obs)[0] == pytest.approx(centre)
     assert decode_skill(float(deterministic_actor(model)(obs)[0]), 10) == 6
+    assert model.predict(obs)[0] == pytest.approx([centre])  # SB3's interface: one observation, one action
+    assert model.predict(np.stack([obs, obs]))[0].shape == (2, 1)
     from stable_baselines3.common.noise import OrnsteinUhlenbeckActionNoise
 
     noise = OrnsteinUhlenbeckActionNoise(np.zeros(1), np.full(1, 0.1))
@@ -454,6 +456,7 @@ def test_hddpg_acting_by_its_critic_chooses_the_critics_best_skill(tmp_path):
     assert member(torch.as_tensor(obs).unsqueeze(0)).item() == pytest.approx(centre)
     model.acting = "actor"  # the actor's output again: skill 0
     assert decode_skill(float(deterministic_actor(model)(obs)[0]), 10) == 0
+    assert decode_skill(float(model.predict(obs, deterministic=True)[0][0]), 10) == 0
     with pytest.raises(ValueError, match="acting must be"):
         SkillCriticHDDPG("MlpPolicy", env, acting="random")
     env.close()

@@ -101,7 +101,8 @@ class HDDPG(LeanUpdate, ActsFromTheStart, LeanActing, DDPG):
     ``gamma ** skill_steps``.  (At a time-limit truncation SB3 bootstraps with
     the full ``gamma ** skill_steps`` even when fewer steps were left; with
     150-step episodes and 5-step skills that never happens.)  Skills are chosen by
-    the actor plus OU noise from the first decision (``ActsFromTheStart``).
+    the actor plus OU noise from the first decision (``ActsFromTheStart``); :class:`SkillCriticHDDPG` may choose
+    them by its critic instead (``acting="critic"``).
     """
 
     @staticmethod
@@ -188,14 +189,15 @@ class SkillCriticHDDPG(HDDPG):
 
     The critic learns ``Q(s, eta)`` for the skill ``eta`` the noisy action decoded to, with that max in its
     target; the actor learns to pick the critic's best skill (a regression of ``mu(s)`` onto the centre of the
-    best skill's interval of the line), so its tanh output stays inside the line and never saturates.  Acting
-    is HDDPG's: ``mu(s)`` plus OU noise, decoded.  Everything else (replay, targets' soft update, the semi-MDP
-    discount) is HDDPG's.
+    best skill's interval of the line), so its tanh output stays inside the line and never saturates.  With
+    ``acting="actor"`` (the class's default; Algorithm 2) acting is HDDPG's: ``mu(s)`` plus OU noise, decoded.
+    Everything else (replay, targets' soft update, the semi-MDP discount) is HDDPG's.
 
-    ``acting="critic"`` (``method.acting=critic``) acts by the critic instead: the centre of the critic's best
-    skill's interval plus the same OU noise, decoded, in training and in testing (:meth:`greedy_actions`, and
-    :func:`gim.ddpg.deterministic_actor` without noise).  The actor still learns its regression (its
-    pre-tanh metric and :meth:`actor_follows_critic` stay measurable) but chooses nothing.
+    ``acting="critic"`` (``method.acting=critic``, the project's config default) acts by the critic instead: the
+    centre of the critic's best skill's interval plus the same OU noise, decoded, in training and in testing
+    (:meth:`greedy_actions`; :func:`gim.ddpg.deterministic_actor` and SB3's :meth:`predict` without noise).  The
+    actor still learns its regression (its pre-tanh metric and :meth:`actor_follows_critic` stay measurable) but
+    chooses nothing.
     """
 
     policy_aliases = {"MlpPolicy": SkillPolicy}
@@ -233,6 +235,17 @@ class SkillCriticHDDPG(HDDPG):
         if action_noise is not None:
             actions = np.minimum(np.maximum(actions + action_noise(), -1), 1)
         return actions, actions
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=False):
+        """SB3's ``predict``; acting by the critic, its best skill's centre (SB3's DDPG adds no noise here either)."""
+        if self.acting != "critic":
+            return super().predict(observation, state, episode_start, deterministic)
+        import torch as th
+
+        obs = np.asarray(observation, dtype=np.float32)
+        batch = obs.reshape((-1, *self.observation_space.shape))
+        actions = self.greedy_actions(th.as_tensor(batch, device=self.device)).cpu().numpy()
+        return (actions if obs.ndim > len(self.observation_space.shape) else actions[0]), state
 
     def actor_follows_critic(self, observations: np.ndarray) -> float:
         """The share of ``observations`` at which the actor's output decodes to the critic's best skill (nan for

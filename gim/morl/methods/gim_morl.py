@@ -86,7 +86,7 @@ class GIMMORL(IMMORL):
 
     def acting(self) -> str:
         """How HDDPG chooses its skills (``method.acting``): its actor's output, or its critic's best skill."""
-        acting = self.cfg.method.get("acting", "actor")
+        acting = self.cfg.method.get("acting", "critic")
         return str(getattr(acting, "value", acting))
 
     def train_block(self, block, episodes):
@@ -131,7 +131,7 @@ class GIMMORL(IMMORL):
     def coverage_set(self):
         """IM-MORL's members; acting by the critic, each member keeps its critic too (it is the policy)."""
         members = super().coverage_set()
-        if self.acting() == "critic":
+        if isinstance(self.model, SkillCriticHDDPG) and self.model.acting == "critic":  # what the model acts by
             for m in members:
                 s = self.store.policies[tuple(m.region)]
                 m.params.update({k: v for k, v in s.params.items() if k.startswith("critic.qf0.")})
