@@ -1,10 +1,11 @@
 """GIM-MORL acting by its critic (``method.acting=critic``) beside the rules' runs, on a scenario's stationary group.
 
-    python docs/data/acting_table.py SCENARIO RULES VARIANT
+    python docs/data/acting_table.py SCENARIO RULES VARIANT [GROUP]
 
 RULES: the one-commit run's records folder (the floors, the oracle, IM-MORL, OLS, TLO and GIM-MORL acting by its
 actor, on the same libraries, seeds and worlds); VARIANT: a records folder with GIM-MORL's runs under the variant
-(``docs/data/sar_probe.sh C method.acting=critic`` with ``SCENARIO`` and ``LIBS``).  Prints per GIM-MORL: the mean
+(``docs/data/sar_probe.sh C method.acting=critic`` with ``SCENARIO`` and ``LIBS``, or a one-commit run's records
+at that default); GROUP: ``stationary`` (the default) or ``nonstationary``.  Prints per GIM-MORL: the mean
 sum of median rewards, the seeds ahead of each floor, the report's floor check (Holm p over the two floors), the
 normalised score against the oracle, the actor's agreement with its critic where logged; then the variant against
 the rules' GIM-MORL (paired, exact signed-rank p, Hodges-Lehmann, A12) and against each other learner (one Holm
@@ -28,15 +29,15 @@ FLOORS = ("random_actions", "random_skills")
 LEARNERS = ("im_morl", "ols", "tlo")
 
 
-def sums(frame, method: str, scenario: str) -> dict[int, float]:
-    """Per seed, a method's sum of median rewards on the scenario's stationary group, as the report reads it."""
-    return per_seed(frame, method, scenario, "stationary", "sum_median")
+def sums(frame, method: str, scenario: str, group: str) -> dict[int, float]:
+    """Per seed, a method's sum of median rewards on the scenario's group, as the report reads it."""
+    return per_seed(frame, method, scenario, group, "sum_median")
 
 
-def follows(folder: Path, scenario: str) -> list[float]:
+def follows(folder: Path, scenario: str, group: str) -> list[float]:
     """The logged share of replay states where HDDPG's actor picks its critic's best skill, per run."""
     out = []
-    for f in sorted((folder / "morl" / scenario / "stationary" / "gim_morl").glob("seed*/summary.json")):
+    for f in sorted((folder / "morl" / scenario / group / "gim_morl").glob("seed*/summary.json")):
         v = json.loads(f.read_text()).get("method_metrics", {}).get("hddpg_actor_follows_critic")
         if v is not None:
             out.append(float(v))
@@ -44,21 +45,22 @@ def follows(folder: Path, scenario: str) -> list[float]:
 
 
 def main(argv: list[str]) -> int:
-    if len(argv) != 3:
+    if len(argv) not in (3, 4) or argv[3:] not in ([], ["stationary"], ["nonstationary"]):
         print(__doc__.strip().splitlines()[2].strip(), file=sys.stderr)
         return 2
     scenario, rules_dir, variant_dir = argv[0], Path(argv[1]), Path(argv[2])
+    group = argv[3] if len(argv) == 4 else "stationary"
     rules, variant = morl_frame(load_records(rules_dir)), morl_frame(load_records(variant_dir))
-    floors = {f: sums(rules, f, scenario) for f in FLOORS}
-    oracle = sums(rules, "oracle", scenario)
+    floors = {f: sums(rules, f, scenario, group) for f in FLOORS}
+    oracle = sums(rules, "oracle", scenario, group)
     best_floor = max(np.mean(list(v.values())) for v in floors.values())
     ceiling = np.mean(list(oracle.values()))
     for f, v in floors.items():
         print(f"floor {f}: {np.mean(list(v.values())):.2f}")
     print(f"oracle: {ceiling:.2f}")
     arms = {
-        "actor (the rules)": (sums(rules, "gim_morl", scenario), []),
-        "critic": (sums(variant, "gim_morl", scenario), follows(variant_dir, scenario)),
+        "actor (the rules)": (sums(rules, "gim_morl", scenario, group), []),
+        "critic": (sums(variant, "gim_morl", scenario, group), follows(variant_dir, scenario, group)),
     }
     print(
         "GIM-MORL acting by | mean | ahead of random actions / skills | floor check | normalised | actor follows critic"
@@ -80,7 +82,7 @@ def main(argv: list[str]) -> int:
         f"HL {r['hl']:.2f} [{r['hl_low']:.2f}, {r['hl_high']:.2f}], A12 {r['a12']:.2f}"
     )
     for label, ours in (("actor", actor), ("critic", critic)):
-        rows = comparison_table(ours, {m: sums(rules, m, scenario) for m in LEARNERS})
+        rows = comparison_table(ours, {m: sums(rules, m, scenario, group) for m in LEARNERS})
         text = "; ".join(
             f"{x['method']} {x['mean_theirs']:.2f}: Holm p {x['p_holm']:.3f}, HL {x['hl']:.2f}, A12 {x['a12']:.2f}"
             for x in rows
