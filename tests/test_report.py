@@ -127,6 +127,32 @@ def test_report_writes_both_files_with_every_figure_and_table(tmp_path):
     assert md.count("| SAR: method | seeds | preference response (lowest to highest seed) |") == 2
 
 
+def test_a_scenario_without_runs_is_one_missing_row():
+    from gim.evaluation.sections import scenario_table
+
+    # a view holding only TS (the long-budget runs): SAR and RG are named missing once each, not once per method
+    df = pd.DataFrame(
+        {
+            "method": ["gim_morl", "gim_morl"],
+            "scenario": ["ts", "ts"],
+            "group": ["stationary"] * 2,
+            "sum_median": [-100.0, -50.0],
+            "hv": [0.25, 0.75],
+        }
+    )
+    stats = {("stationary", "ts"): {"sum_median": {}, "hv": {}, "range": 900.0}}
+    md = scenario_table(df, "stationary", ["gim_morl", "ols"], stats, [])
+    assert [line for line in md if line.startswith("| SAR")] == [
+        "| SAR | no runs of any method | missing | missing |" + " |" * 8
+    ]
+    assert [line for line in md if line.startswith("| RG")] == [
+        "| RG | no runs of any method | missing | missing |" + " |" * 8
+    ]
+    ts = [line for line in md if line.startswith("| TS")]
+    assert ts[0].startswith("| TS | GIM-MORL | -75.00 ± 35.36 | 0.500 ± 0.354 |")
+    assert ts[1] == "| TS | OLS | missing | missing |" + " |" * 8  # one method missing in a scenario with runs
+
+
 def test_the_objective_table_by_hand():
     from gim.evaluation.sections import objective_table
 

@@ -183,11 +183,14 @@ def phase2_section(records, df, shown, references, want, runs, figs, missing) ->
     stats: dict = {}
     for group in GROUPS:
         for scen in report_scenarios(df):
-            for m in [*shown, *floors]:
-                got = set(per_seed(df, m, scen, group, "sum_median"))
-                lack = [s for s in want if s not in got]
-                if lack:
-                    missing.append(f"{LABEL[m]} on {scenario_label(scen)} ({group}): missing seeds {lack}")
+            if df[(df.scenario == scen) & (df.group == group)].empty:  # one line, not one per method
+                missing.append(f"{scenario_label(scen)} ({group}): no runs of any method")
+            else:
+                for m in [*shown, *floors]:
+                    got = set(per_seed(df, m, scen, group, "sum_median"))
+                    lack = [s for s in want if s not in got]
+                    if lack:
+                        missing.append(f"{LABEL[m]} on {scenario_label(scen)} ({group}): missing seeds {lack}")
             stats[(group, scen)] = scenario_stats(df, group, scen, paper, floors)
     learnt = learned_table(df, paper, floors)
     md: list[str] = []

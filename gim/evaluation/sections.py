@@ -182,6 +182,9 @@ def scenario_table(df, group, methods, stats, dropped) -> list[str]:
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for scen in report_scenarios(df):
+        if df[(df.scenario == scen) & (df.group == group)].empty:  # one line, not one per method
+            md.append(f"| {scenario_label(scen)} | no runs of any method | missing | missing |" + " |" * 8)
+            continue
         st = stats[(group, scen)]
         for m in methods:
             part = df[(df.method == m) & (df.scenario == scen) & (df.group == group)]
