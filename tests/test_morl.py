@@ -421,7 +421,7 @@ def test_hddpg_acting_by_its_critic_chooses_the_critics_best_skill(tmp_path):
     it when served; a member rebuilt from the policy's critic weights chooses the same."""
     from gim.ddpg import deterministic_actor, quiet_logger
     from gim.morl.hddpg import SkillCriticHDDPG
-    from gim.morl.playback import CriticsChoice, actor_from_params
+    from gim.morl.playback import CriticsChoice, actor_from_params, mu_from_params
 
     lib = constant_library(tmp_path)
     env = SkillExecution(make_env(compose(["scenario=ts"])), lib, np.array([0.5, 0.5]), 5, 0.99)
@@ -454,6 +454,9 @@ def test_hddpg_acting_by_its_critic_chooses_the_critics_best_skill(tmp_path):
     member = actor_from_params({k: v for k, v in model.policy.state_dict().items() if k.startswith("critic.qf0.")})
     assert isinstance(member, CriticsChoice) and member.n_skills == 10
     assert member(torch.as_tensor(obs).unsqueeze(0)).item() == pytest.approx(centre)
+    both = model.policy.state_dict()  # actor and critic: the member acts by the critic, mu_from_params is the actor
+    assert isinstance(actor_from_params(both), CriticsChoice)
+    assert decode_skill(float(mu_from_params(both)(torch.as_tensor(obs).unsqueeze(0)).item()), 10) == 0
     model.acting = "actor"  # the actor's output again: skill 0
     assert decode_skill(float(deterministic_actor(model)(obs)[0]), 10) == 0
     assert decode_skill(float(model.predict(obs, deterministic=True)[0][0]), 10) == 0

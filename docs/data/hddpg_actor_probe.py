@@ -10,7 +10,8 @@ and its replay buffer (relabelled, so every transition holds its skill's discoun
 - for the transitions whose skill lost on the last objective (a fire entered on SAR, an enemy met on RG; TS's
   last objective is the treasure, never negative: no such transitions), the critic's rank of the skill taken (0:
   its best) against the other transitions', and the share in which the actor would take that skill again.
-Numpy only: the networks are the checkpoint's MLPs (ReLU, then a tanh on the actor's output).
+The networks are the checkpoint's own, built as playback builds a coverage-set member's
+(:func:`gim.morl.playback.critic_from_params`, :func:`gim.morl.playback.mu_from_params`).
 """
 
 from __future__ import annotations
@@ -20,22 +21,16 @@ from pathlib import Path
 
 import numpy as np
 import torch as th
-from safetensors.numpy import load_file
+from safetensors.torch import load_file
 
 from gim.morl.hddpg import skill_index
+from gim.morl.playback import critic_from_params, mu_from_params
 
 
-def mlp(params: dict, prefix: str):
-    layers = sorted({k[len(prefix) :].split(".")[0] for k in params if k.startswith(prefix)}, key=int)
-
-    def forward(x):
-        for i, j in enumerate(layers):
-            x = x @ params[f"{prefix}{j}.weight"].T + params[f"{prefix}{j}.bias"]
-            if i < len(layers) - 1:
-                x = np.maximum(x, 0.0)
-        return x
-
-    return forward
+def member_params(params: dict, member: str) -> dict:
+    """One policy's parameters of a checkpoint's ``policies.safetensors`` (keys ``MEMBER/...``), unprefixed."""
+    head = f"{member}/"
+    return {k[len(head) :]: v for k, v in params.items() if k.startswith(head)}
 
 
 def decode(values: np.ndarray, n: int) -> np.ndarray:
@@ -46,14 +41,16 @@ def decode(values: np.ndarray, n: int) -> np.ndarray:
 def probe(folder: Path, member: str = "current") -> dict[str, float]:
     d = max((folder / "checkpoint").glob("method.b*"), key=lambda p: int(p.name.split(".b")[1]))
     replay = np.load(d / "replay.npz")
-    params = load_file(str(d / "policies.safetensors"))
+    params = member_params(load_file(str(d / "policies.safetensors")), member)
     n = len(replay["rewards"]) if bool(replay["full"]) else int(replay["pos"])
     obs = replay["observations"][:n, 0]
     taken_action = replay["actions"][:n, 0, 0]
     lost = replay["vector_rewards"][:n, 0, -1] < 0
-    q = mlp(params, f"{member}/critic.qf0.")(obs)
-    k = q.shape[1]
-    pick = decode(np.tanh(mlp(params, f"{member}/actor.mu.")(obs))[:, 0], k)
+    with th.no_grad():
+        x = th.as_tensor(obs, dtype=th.float32)
+        q = critic_from_params(params).q(x).numpy()
+        k = q.shape[1]
+        pick = decode(mu_from_params(params)(x).numpy()[:, 0], k)
     taken = decode(taken_action, k)
     rank = (q > q[np.arange(n), taken][:, None]).sum(axis=1)
     return {

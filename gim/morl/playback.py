@@ -134,10 +134,16 @@ def critic_from_params(params: dict[str, Any]) -> CriticsChoice:
 def actor_from_params(params: dict[str, Any]):
     """The deterministic actor (SB3's ``actor.mu``: Linear-ReLU ..., Linear-Tanh) of a member's parameters; a
     member that keeps its critic over the skills (``method.acting=critic``) acts by it (:class:`CriticsChoice`)."""
-    from gim.skills.library import actor_network
-
     if any(k.startswith("critic.qf0.") for k in params):
         return critic_from_params(params)
+    return mu_from_params(params)
+
+
+def mu_from_params(params: dict[str, Any]):
+    """The deterministic actor alone (SB3's ``actor.mu``: Linear-ReLU ..., Linear-Tanh) of a member's parameters,
+    whatever the member acts by."""
+    from gim.skills.library import actor_network
+
     mu = {k[len("actor.mu.") :]: v for k, v in params.items() if k.startswith("actor.mu.")}
     layers = sorted(int(k.split(".")[0]) for k in mu if k.endswith(".weight"))
     if not layers:
