@@ -128,7 +128,8 @@ def test_report_writes_both_files_with_every_figure_and_table(tmp_path):
 
 
 def test_a_scenario_without_runs_is_one_missing_row():
-    from gim.evaluation.sections import scenario_table
+    from gim.evaluation.report import missing_runs
+    from gim.evaluation.sections import ceiling_table, scenario_table
 
     # a view holding only TS (the long-budget runs): SAR and RG are named missing once each, not once per method
     df = pd.DataFrame(
@@ -151,6 +152,22 @@ def test_a_scenario_without_runs_is_one_missing_row():
     ts = [line for line in md if line.startswith("| TS")]
     assert ts[0].startswith("| TS | GIM-MORL | -75.00 ± 35.36 | 0.500 ± 0.354 |")
     assert ts[1] == "| TS | OLS | missing | missing |" + " |" * 8  # one method missing in a scenario with runs
+    # the missing list: one line per scenario and group without runs; per method and seed where there are runs
+    part = pd.concat([df, pd.DataFrame({"method": ["random_actions"], "scenario": ["ts"], "group": ["stationary"],
+                                        "seed": [0], "sum_median": [-800.0], "hv": [0.0]})])  # fmt: skip
+    part["seed"] = [0, 1, 0]
+    assert missing_runs(part, ["gim_morl", "ols", "random_actions"], [0, 1]) == [
+        "SAR (stationary): no runs of any method",
+        "OLS on TS (stationary): missing seeds [0, 1]",
+        "random actions on TS (stationary): missing seeds [1]",
+        "RG (stationary): no runs of any method",
+        "SAR (nonstationary): no runs of any method",
+        "TS (nonstationary): no runs of any method",
+        "RG (nonstationary): no runs of any method",
+    ]
+    # the ceiling table: the same one line where nothing ran, "no oracle runs" where only the oracle is absent
+    ceiling = ceiling_table(df, "stationary", ["gim_morl"], [], ["oracle"])
+    assert "| SAR | no runs of any method | | | | |" in ceiling and "| TS | (no oracle runs) | | | | |" in ceiling
 
 
 def test_the_objective_table_by_hand():

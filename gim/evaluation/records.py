@@ -304,6 +304,11 @@ def per_seed(df: pd.DataFrame, method: str, scen: str, group: str, col: str) -> 
     return {int(s): float(v) for s, v in zip(part.seed, part[col], strict=True)}
 
 
+def has_runs(df: pd.DataFrame, scen: str, group: str) -> bool:
+    """Whether any method has runs in one scenario and group (a scenario without any is named missing once)."""
+    return not df[(df.scenario == scen) & (df.group == group)].empty
+
+
 def report_scenarios(df=None) -> list[str]:
     """The scenarios a report covers: the paper's three always (a missing one is named missing), any other
     registered phase-2 scenario when it has runs; in the registry's order."""

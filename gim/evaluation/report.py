@@ -33,6 +33,7 @@ from gim.evaluation.claims import (
 from gim.evaluation.records import (
     Records,
     add_hypervolume,
+    has_runs,
     load_records,
     morl_frame,
     per_seed,
@@ -172,26 +173,37 @@ def header_section(df: pd.DataFrame, budgets: list[str], seeds: list[int]) -> li
     return [*md, ""]
 
 
+def missing_runs(df: pd.DataFrame, methods: list[str], want: list[int]) -> list[str]:
+    """Per group and scenario, each method's seeds of ``want`` that have no run; one line for a scenario and
+    group that no method (of any role) has runs in."""
+    out = []
+    for group in GROUPS:
+        for scen in report_scenarios(df):
+            if not has_runs(df, scen, group):
+                out.append(f"{scenario_label(scen)} ({group}): no runs of any method")
+                continue
+            for m in methods:
+                got = set(per_seed(df, m, scen, group, "sum_median"))
+                lack = [s for s in want if s not in got]
+                if lack:
+                    out.append(f"{LABEL[m]} on {scenario_label(scen)} ({group}): missing seeds {lack}")
+    return out
+
+
 def phase2_section(records, df, shown, references, want, runs, figs, missing) -> dict:
     """Phase 2's figures, tables, clips, skill choices, floor check and extension; the statistics, the floor
-    table (``learned``) and the claims.  ``missing`` gets the methods' missing seeds (of ``want``)."""
+    table (``learned``) and the claims.  ``missing`` gets :func:`missing_runs`."""
     paper = list(paper_methods())  # the claims and their Holm families: every paper method, whatever is shown
     df = add_hypervolume(df, references)
     floors = [f for f in registered("floor") if f in set(df.method)]
     ceilings = [c for c in registered("ceiling") if c in set(df.method)]
     reference_methods = [r for r in registered("reference") if r in set(df.method)]  # rows of their own, no claim
-    stats: dict = {}
-    for group in GROUPS:
-        for scen in report_scenarios(df):
-            if df[(df.scenario == scen) & (df.group == group)].empty:  # one line, not one per method
-                missing.append(f"{scenario_label(scen)} ({group}): no runs of any method")
-            else:
-                for m in [*shown, *floors]:
-                    got = set(per_seed(df, m, scen, group, "sum_median"))
-                    lack = [s for s in want if s not in got]
-                    if lack:
-                        missing.append(f"{LABEL[m]} on {scenario_label(scen)} ({group}): missing seeds {lack}")
-            stats[(group, scen)] = scenario_stats(df, group, scen, paper, floors)
+    missing += missing_runs(df, [*shown, *floors], want)
+    stats = {
+        (group, scen): scenario_stats(df, group, scen, paper, floors)
+        for group in GROUPS
+        for scen in report_scenarios(df)
+    }
     learnt = learned_table(df, paper, floors)
     md: list[str] = []
     dropped: list[str] = []

@@ -15,6 +15,7 @@ from gim.evaluation.claims import (
     skill_table,
 )
 from gim.evaluation.records import (
+    has_runs,
     per_seed,
     report_scenarios,
     scenario_label,
@@ -182,7 +183,7 @@ def scenario_table(df, group, methods, stats, dropped) -> list[str]:
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for scen in report_scenarios(df):
-        if df[(df.scenario == scen) & (df.group == group)].empty:  # one line, not one per method
+        if not has_runs(df, scen, group):  # one line, not one per method
             md.append(f"| {scenario_label(scen)} | no runs of any method | missing | missing |" + " |" * 8)
             continue
         st = stats[(group, scen)]
@@ -238,7 +239,8 @@ def ceiling_table(df, group, methods, floors, ceilings) -> list[str]:
             m: float(part[part.method == m].sum_median.mean()) for m in [*methods, oracle] if (part.method == m).any()
         }
         if oracle not in mean:
-            md.append(f"| {scenario_label(scen)} | (no oracle runs) | | | | |")
+            none = "no runs of any method" if part.empty else "(no oracle runs)"
+            md.append(f"| {scenario_label(scen)} | {none} | | | | |")
             continue
         fl = [mean[f] for f in floors if f in mean]
         best = max(fl) if fl else float("nan")
