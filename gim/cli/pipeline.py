@@ -26,6 +26,20 @@ def report(
     _print_report(*make_report(compare, runs, experiment, out, seeds, list(overrides or [])))
 
 
+@app.command("compare")
+def compare(
+    base: Annotated[Path, typer.Argument(help="records folder of the runs under the rules")],
+    variant: Annotated[Path, typer.Argument(help="records folder of the same method's runs under a variant")],
+    method: Annotated[str, typer.Option("--method", help="the method both folders ran")] = "gim_morl",
+) -> None:
+    """One method's runs in two records folders (the rules' and a variant's), paired by seed per scenario and
+    group: both means, the exact signed-rank test (Holm over the cells), Hodges-Lehmann, A12, each side's floor
+    check and normalised score."""
+    from gim.evaluation.variant import compare_folders
+
+    typer.echo("\n".join(compare_folders(base, variant, method.replace("-", "_"))))
+
+
 def _print_report(html: Path, mdfile: Path, result: dict, records) -> None:
     typer.echo(f"wrote {html} and {mdfile}")
     for m in result["missing"]:
