@@ -13,7 +13,7 @@ from conftest import gim_in_process
 PREFS = [[0.5, 0.5]] * 10
 
 
-def _run(root, method, seed, total, scenario="ts", group="stationary", prefs=PREFS):
+def _run(root, method, seed, total, scenario="ts", group="stationary", prefs=PREFS, budget="default"):
     """One finished run whose sum of median rewards is ``total`` (ten equal medians)."""
     d = root / "morl" / scenario / group / method / f"seed{seed}"
     d.mkdir(parents=True)
@@ -22,7 +22,7 @@ def _run(root, method, seed, total, scenario="ts", group="stationary", prefs=PRE
         "scenario": scenario,
         "group": group,
         "seed": seed,
-        "budget": "default",
+        "budget": budget,
         "test_preferences": prefs,
         "median_scalarised": [total / 10] * 10,
         "mean_vector_returns": [[total / 10, 0.0]] * 10,
@@ -54,12 +54,13 @@ def test_a_variant_is_compared_with_the_rules_seed_by_seed(tmp_path):
     # A12 1 (every variant run above every rules run)
     cells = row.split(" | ")
     assert cells[1:4] == ["10", "14.50", "39.00"]
-    assert cells[4] == "10-0, 0.002 (0.002), 24.50 [22.00, 27.00], 1.00"
+    assert cells[4] == "10-0, 0.002 (0.002; 0.002), 24.50 [22.00, 27.00], 1.00"
     # both beat both floors on every seed: Holm p 2 x 0.002 = 0.004; normalised (mean - 0) / (50 - 0)
     assert cells[5] == "yes (Holm p 0.004 against the floors)" and cells[6] == cells[5]
     assert cells[7] == "0.29 / 0.78 |"
     assert "- TS stationary: variant takes the runs of random actions and random skills and oracle from rules" in lines
-    assert lines[0].startswith("gim_morl: variant against rules, sum of median rewards, paired by seed")
+    assert lines[0].startswith("gim_morl: variant against rules, sum of median rewards; the means and the test over")
+    assert "- rules: budget default" in lines and "- variant: budget default" in lines
 
 
 def test_only_the_seeds_both_folders_have_are_paired_and_ties_are_counted(tmp_path):
@@ -71,11 +72,15 @@ def test_only_the_seeds_both_folders_have_are_paired_and_ties_are_counted(tmp_pa
     (variant / "morl/ts/stationary/gim_morl/seed0/summary.json").unlink()
     (variant / "morl/ts/stationary/gim_morl/seed0").rmdir()
     _run(variant, "gim_morl", 0, 10.0)  # seed 0 the same as the rules': a tie
-    row = next(line for line in compare_folders(base, variant, "gim_morl") if line.startswith("| TS stationary |"))
-    cells = row.split(" | ")
+    lines = compare_folders(base, variant, "gim_morl")
+    cells = next(line for line in lines if line.startswith("| TS stationary |")).split(" | ")
     assert cells[1] == "8"  # seeds 0-7
-    assert cells[2] == f"{np.mean([10.0 + s for s in range(8)]):.2f}"
-    assert cells[4].startswith("7-0 (1 tied), 0.016 (0.016)")  # 7 non-zero differences: 2 / 2**7
+    # the means over the paired seeds: the rules' 10..17, the variant's 10 (seed 0) and 32..44
+    assert cells[2:4] == [f"{np.mean([10.0 + s for s in range(8)]):.2f}", "34.50"]
+    assert cells[4].startswith("7-0 (1 tied), 0.016 (0.016; 0.016)")  # 7 non-zero differences: 2 / 2**7
+    # each side's floor check over its own runs: the variant's 8, ahead on each: 2 x 2 / 2**8 = 0.016
+    assert cells[5] == "yes (Holm p 0.004 against the floors)" and cells[6] == "yes (Holm p 0.016 against the floors)"
+    assert "- TS stationary: seeds [8, 9] have a run on one side only: not paired" in lines
 
 
 def test_a_comparison_needs_the_same_test_preferences_and_runs_of_the_method(tmp_path):
@@ -92,11 +97,26 @@ def test_a_comparison_needs_the_same_test_preferences_and_runs_of_the_method(tmp
         compare_folders(base, tmp_path / "far", "gim_morl")
 
 
+def test_a_variant_at_another_budget_takes_no_floor_runs_from_the_rules(tmp_path):
+    base, _ = _folders(tmp_path)
+    longer = tmp_path / "long"
+    for s in range(10):
+        _run(longer, "gim_morl", s, 30.0 + 2 * s, budget="long")
+    lines = compare_folders(base, longer, "GIM-MORL")  # the method's name as the report prints it
+    cells = next(line for line in lines if line.startswith("| TS stationary |")).split(" | ")
+    assert cells[4].startswith("10-0, 0.002 (0.002; 0.002)")  # the paired test still runs: the same seeds
+    assert cells[6] == "untestable (floor runs missing: random_actions, random_skills)" and cells[7] == "0.29 / n/a |"
+    assert "- the budgets differ: neither side takes the other's floor or oracle runs" in lines
+    assert not any("takes the runs of" in line for line in lines)
+    with pytest.raises(UserError, match=r"^unknown method 'nsga' in --method; valid: "):
+        compare_folders(base, longer, "nsga")
+
+
 def test_gim_compare_prints_the_table_and_refuses_bad_input_in_one_line(tmp_path):
     base, variant = _folders(tmp_path)
     out = gim_in_process("compare", str(base), str(variant), "--method", "gim-morl")
     assert out.returncode == 0, out.stderr
-    assert "| TS stationary | 10 | 14.50 | 39.00 | 10-0, 0.002 (0.002)" in out.stdout
+    assert "| TS stationary | 10 | 14.50 | 39.00 | 10-0, 0.002 (0.002; 0.002)" in out.stdout
     bad = gim_in_process("compare", str(base), str(tmp_path / "nowhere"))
     assert bad.returncode == 2 and bad.stdout == ""
     assert bad.stderr.strip().splitlines() == [f"gim: error: no records at {tmp_path / 'nowhere'}: not a folder; "

@@ -37,7 +37,7 @@ def compare(
     check and normalised score."""
     from gim.evaluation.variant import compare_folders
 
-    typer.echo("\n".join(compare_folders(base, variant, method.replace("-", "_"))))
+    typer.echo("\n".join(compare_folders(base, variant, method)))
 
 
 def _print_report(html: Path, mdfile: Path, result: dict, records) -> None:
