@@ -50,6 +50,12 @@ def min_wilcoxon_p(n_pairs: int) -> float:
     return min(1.0, 2.0 / 2**n_pairs) if n_pairs > 0 else 1.0
 
 
+def paired_differences(ours: np.ndarray, theirs: np.ndarray | float) -> np.ndarray:
+    """``ours - theirs``, rounded to 9 decimals: a difference of rounding error is a tie, for the test and for
+    every count and estimate beside it (wins, ties, the attainable p, Hodges-Lehmann) alike."""
+    return np.round(np.asarray(ours, dtype=np.float64) - theirs, 9)
+
+
 def nonzero_pairs(differences: np.ndarray) -> int:
     return int(np.count_nonzero(np.asarray(differences, dtype=np.float64)))
 
@@ -76,7 +82,7 @@ def exact_signed_rank_p(differences: np.ndarray) -> tuple[float, float]:
     """
     from scipy.stats import rankdata
 
-    d = np.round(np.asarray(differences, dtype=np.float64), 9)  # a difference of rounding error is a tie
+    d = paired_differences(np.asarray(differences, dtype=np.float64), 0.0)
     d = d[d != 0]
     n = len(d)
     if n == 0:
@@ -139,7 +145,7 @@ def paired_wilcoxon(ours: dict[int, float], theirs: dict[int, float]) -> dict:
     seeds = sorted(set(ours) & set(theirs))
     a = np.array([ours[s] for s in seeds])
     b = np.array([theirs[s] for s in seeds])
-    d = a - b
+    d = paired_differences(a, b)
     n_nz = nonzero_pairs(d)
     out = {
         "n_pairs": len(seeds),

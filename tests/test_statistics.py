@@ -289,6 +289,12 @@ def test_the_signed_rank_test_is_exact_with_ties_and_zeros():
         min(1, 2 * min(np.mean([x <= 4.5 for x in patterns]), np.mean([x >= 4.5 for x in patterns])))
     )
     assert min_wilcoxon_p(5) == pytest.approx(0.0625)
+    # a difference of rounding error is a tie for the test and for the counts beside it alike: 9 pairs, not 10
+    row = paired_wilcoxon(
+        {s: float(s) + (1e-12 if s == 0 else 1.0) for s in range(10)}, {s: float(s) for s in range(10)}
+    )
+    assert (row["wins"], row["ties"], row["n_nonzero"]) == (9, 1, 9)
+    assert row["p"] == row["min_p"] == pytest.approx(2 / 2**9) and row["hl"] == 1.0
 
 
 def test_hodges_lehmann_uses_the_tests_pairs_and_says_when_it_is_approximate():
