@@ -52,7 +52,7 @@ def min_wilcoxon_p(n_pairs: int) -> float:
 
 def paired_differences(ours: np.ndarray, theirs: np.ndarray | float) -> np.ndarray:
     """``ours - theirs``, rounded to 9 decimals: a difference of rounding error is a tie, for the test and for
-    every count and estimate beside it (wins, ties, the attainable p, Hodges-Lehmann) alike."""
+    the counts beside it (wins, ties, the attainable p) alike, and Hodges-Lehmann leaves that pair out too."""
     return np.round(np.asarray(ours, dtype=np.float64) - theirs, 9)
 
 
@@ -160,7 +160,7 @@ def paired_wilcoxon(ours: dict[int, float], theirs: dict[int, float]) -> dict:
     }
     statistic, p = exact_signed_rank_p(d)
     out.update(statistic=statistic, p=p)
-    nz = d[d != 0]
+    nz = (a - b)[d != 0]  # the test's pairs, their differences unrounded (the estimate as before the rounding)
     hl, lo, hi = hodges_lehmann(nz)
     out.update(hl=hl, hl_low=lo, hl_high=hi, hl_approximate=walsh_ties(nz), a12=vargha_delaney_a12(a, b))
     out["improvement_pct"] = percentage_improvement(a, b) if seeds else float("nan")
