@@ -3,6 +3,10 @@
 # "The one-commit full run"): pack its records, build the report from a folder V of links to every phase-2 run
 # folder but CAPQL's (and the skill libraries), and print the price from the runs' own times.  Run from /work/main:
 #   bash docs/data/reproduce_finish.sh d4b6944
+# With a second argument P (an earlier one-commit run whose records are packed under docs/data/reproduce-P), it
+# also checks the runs that read no library against P's byte for byte (same_records.py; kept as same-P.txt) and
+# compares GIM-MORL's runs with P's (`gim compare`; kept as compare-P.md):
+#   bash docs/data/reproduce_finish.sh cf0140d d4b6944
 # The report goes to runs/report-C (report.md, report.html, figures) and into the run's MLflow store; the price
 # reads the log's beside and paused lines (core_time.py --log) and is kept as docs/data/reproduce-C/price.txt.
 set -eu
@@ -35,3 +39,9 @@ cp $R/times.txt $D/times-log.txt
 $PY docs/data/core_time.py $D/times.csv --records $D --log $D/times-log.txt | tee $D/price.txt
 n=$(( $(wc -l < $D/times.csv) - 1 ))
 [ "$n" -ge 440 ] || echo "times.csv holds $n runs, not 440: a run whose MLflow record is not FINISHED is left out" >&2
+P=${2:-}
+if [ -n "$P" ]; then
+  $PY docs/data/same_records.py $M/docs/data/reproduce-$P $R im_morl ols tlo oracle random_actions | tee $D/same-$P.txt \
+    | tail -1
+  $PY -m gim.cli compare $M/docs/data/reproduce-$P $D --method gim_morl | tee $D/compare-$P.md
+fi
