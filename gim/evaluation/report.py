@@ -55,10 +55,11 @@ from gim.evaluation.sections import (
 )
 from gim.evaluation.skill_tables import check_table, choice_table
 from gim.evaluation.tracking import claim_id, log_statistics  # noqa: F401  (part of this module's interface)
+from gim.morl.methods import method_key
 from gim.morl.methods import methods as registered
 from gim.morl.rules import RULES_VERSION, older_rules, rule_differences
 
-__all__ = ["build_report", "load_records", "method_key", "records_from_mlflow", "write_report", "LABEL"]
+__all__ = ["build_report", "load_records", "records_from_mlflow", "write_report", "LABEL"]
 
 DEFINITIONS = [
     "Percentages: 100 (mean of GIM-MORL - mean of the comparator) / mean of the comparator, over the seeds both "
@@ -83,15 +84,6 @@ DEFINITIONS = [
 def paper_methods() -> tuple[str, ...]:
     """The paper's claims are about these; the floors are the project's."""
     return registered("paper")
-
-
-def method_key(name: str) -> str:
-    """``im-morl`` / ``IM-MORL`` / ``im_morl`` -> ``im_morl``."""
-    key = name.strip().lower().replace("-", "_")
-    if key not in registered():
-        valid = ", ".join(m.replace("_", "-") for m in registered() if m != OURS)
-        raise UserError(f"unknown method '{name}' in --compare; valid: {valid}")
-    return key
 
 
 def _code_version() -> str:
@@ -331,7 +323,8 @@ def make_report(
     from gim.envs.scenarios import scenarios
     from gim.runs import check_writable
 
-    methods = list(dict.fromkeys(method_key(m) for m in compare.split(",") if m.strip()))  # case-folded, once each
+    names = (method_key(m, "--compare", hide=(OURS,)) for m in compare.split(",") if m.strip())
+    methods = list(dict.fromkeys(names))  # case-folded, once each
     if not methods:
         raise UserError("--compare is empty; name methods like ols,tlo,im-morl")
     cfg = compose(overrides)

@@ -29,7 +29,7 @@ from gim.evaluation.claims import GROUP_LABEL, GROUPS
 from gim.evaluation.records import load_records, morl_frame, per_seed, report_scenarios, scenario_label
 from gim.evaluation.verdicts import learned
 from gim.metrics import normalised_score
-from gim.morl.methods import label
+from gim.morl.methods import label, method_key
 from gim.morl.methods import methods as registered
 from gim.morl.rules import rule_differences
 from gim.stats import holm, paired_wilcoxon
@@ -43,14 +43,6 @@ class Side:
     name: str
     df: pd.DataFrame
     lends: bool = True
-
-
-def method_name(name: str) -> str:
-    """``gim-morl`` / ``GIM_MORL`` / ``gim_morl`` -> ``gim_morl`` (UserError, one line, for an unknown one)."""
-    key = name.strip().lower().replace("-", "_")
-    if key not in registered():
-        raise UserError(f"unknown method '{name}' in --method; valid: {', '.join(registered())}")
-    return key
 
 
 def _cell(df: pd.DataFrame, scen: str, group: str, method: str | None = None) -> pd.DataFrame:
@@ -193,7 +185,7 @@ def variant_table(rows: list[dict], base: str, variant: str) -> list[str]:
 def compare_folders(base: Path, variant: Path, method: str) -> list[str]:
     """``gim compare``'s text: the records each folder refused, the two sides' budgets and the rules on which
     their runs of ``method`` differ, then the table (UserError, one line, for bad input)."""
-    method = method_name(method)
+    method = method_key(method, "--method")
     names = (base.name, variant.name) if base.name != variant.name else (str(base), str(variant))
     sides, refused = [], []
     for name, folder in zip(names, (base, variant), strict=True):

@@ -64,6 +64,16 @@ def methods(role: str | None = None) -> tuple[str, ...]:
     return tuple(sorted(names, key=lambda n: (order.get(n, 9), n)))
 
 
+def method_key(name: str, option: str, hide: tuple[str, ...] = ()) -> str:
+    """A method named on the command line: ``im-morl`` / ``IM-MORL`` / ``im_morl`` -> ``im_morl``.  An unknown
+    name is a one-line UserError naming the option and the valid names (hyphenated, less ``hide``)."""
+    key = name.strip().lower().replace("-", "_")
+    if key not in registry():
+        valid = ", ".join(m.replace("_", "-") for m in methods() if m not in hide)
+        raise UserError(f"unknown method '{name}' in {option}; valid: {valid}")
+    return key
+
+
 def label(name: str) -> str:
     return registry()[name].label
 
