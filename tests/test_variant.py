@@ -108,7 +108,8 @@ def test_a_variant_at_another_budget_takes_no_floor_runs_from_the_rules(tmp_path
     assert cells[6] == "untestable (floor runs missing: random_actions, random_skills)" and cells[7] == "0.29 / n/a |"
     assert "- the budgets differ: neither side takes the other's floor or oracle runs" in lines
     assert not any("takes the runs of" in line for line in lines)
-    with pytest.raises(UserError, match=r"^unknown method 'nsga' in --method; valid: gim-morl, im-morl, ols, tlo, gim-morl-drift, "):
+    valid = "gim-morl, im-morl, ols, tlo, gim-morl-drift, "  # every registered method, the paper's first
+    with pytest.raises(UserError, match=rf"^unknown method 'nsga' in --method; valid: {valid}"):
         compare_folders(base, longer, "nsga")
 
 
