@@ -258,9 +258,17 @@ class RFPBMethodConfig(MethodConfig):
     ddpg: DDPGConfig = field(default_factory=lambda: DDPGConfig(learning_starts=100, buffer_size=60_000, ou_dt=1.0))
 
 
+class AtomicActing(str, Enum):
+    actor = "actor"  # the actor's output plus OU noise (the paper's DDPG)
+    # the critic's best of the actor's action and the grid {-1, 0, 1}^4, plus the same OU noise
+    # (gim.morl.critic_acting: the counterpart of GIM-MORL's method.acting=critic for the atomic learners)
+    critic = "critic"
+
+
 @dataclass
 class IMMORLConfig(RFPBMethodConfig):
     name: str = "im_morl"
+    acting: AtomicActing = AtomicActing.actor  # how the DDPG chooses its wheel controls, in training and testing
 
 
 class HDDPGCritic(str, Enum):
@@ -368,6 +376,7 @@ class OLSConfig(MethodConfig):
 
     name: str = "ols"
     epsilon: float = 1e-3  # the corner search ends when no corner weight can improve more (then: reuse)
+    acting: AtomicActing = AtomicActing.actor  # as IM-MORL's
     ddpg: DDPGConfig = field(default_factory=lambda: DDPGConfig(learning_starts=100, buffer_size=60_000, ou_dt=1.0))
 
 
@@ -377,6 +386,7 @@ class TLOConfig(MethodConfig):
 
     name: str = "tlo"
     c: float = 0.01  # actor objective min(Q_primary, tau) + c * Q_secondary
+    acting: AtomicActing = AtomicActing.actor  # as IM-MORL's (by the critic: the candidates' actor objective)
     ddpg: DDPGConfig = field(default_factory=lambda: DDPGConfig(learning_starts=100, buffer_size=60_000, ou_dt=1.0))
 
 

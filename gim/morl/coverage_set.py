@@ -96,7 +96,7 @@ class CoverageSetAgent:
 
         name = member.name
         if name not in self._actors:
-            self._actors[name] = actor_from_params(member.params)
+            self._actors[name] = actor_from_params(member.params, self.method.acting_objective(member, self.run.cfg))
         with torch.no_grad():
             return self._actors[name](torch.as_tensor(obs, dtype=torch.float32).reshape(1, -1)).numpy()[0]
 

@@ -113,8 +113,33 @@ class CriticsChoice:
             return skill_centre(self.q(obs.float()).argmax(dim=1, keepdim=True), self.n_skills)
 
 
-def critic_from_params(params: dict[str, Any]) -> CriticsChoice:
-    """The critic over the skills (``critic.qf0``: Linear-ReLU ..., Linear) of a member's parameters."""
+class CandidatesChoice:
+    """A member that acts by its critic over continuous actions (IM-MORL, OLS, TLO with ``method.acting=critic``):
+    ``obs -> the critic's best of the actor's action and the grid {-1, 0, 1}^d``, as
+    :meth:`gim.morl.critic_acting.CriticActing.greedy_actions` serves it, scored by ``objective`` (the critic's
+    outputs, batch x outputs -> batch; None: its one value)."""
+
+    def __init__(self, mu, q, objective=None) -> None:
+        from gim.morl.critic_acting import action_grid
+
+        self.mu, self.q = mu, q
+        self.objective = objective or (lambda out: out[:, 0])
+        self.grid = action_grid(int(q[0].in_features) - int(mu[0].in_features))
+
+    def __call__(self, obs):
+        import torch
+
+        from gim.morl.critic_acting import best_candidates
+
+        obs = obs.float()
+        with torch.no_grad():
+            return best_candidates(
+                obs, self.mu(obs), self.grid, lambda o, a: self.objective(self.q(torch.cat([o, a], dim=1)))
+            )
+
+
+def critic_network(params: dict[str, Any]):
+    """A member's critic (``critic.qf0``: Linear-ReLU ..., Linear), over the skills or over (state, action)."""
     from torch import nn
 
     qf = {k[len("critic.qf0.") :]: v for k, v in params.items() if k.startswith("critic.qf0.")}
@@ -128,15 +153,29 @@ def critic_from_params(params: dict[str, Any]) -> CriticsChoice:
     net = nn.Sequential(*modules)
     net.load_state_dict(qf)  # SB3's create_mlp: a Linear at every even index, as here
     net.eval()
-    return CriticsChoice(net)
+    return net
 
 
-def actor_from_params(params: dict[str, Any]):
-    """The deterministic actor (SB3's ``actor.mu``: Linear-ReLU ..., Linear-Tanh) of a member's parameters; a
-    member that keeps its critic over the skills (``method.acting=critic``) acts by it (:class:`CriticsChoice`)."""
-    if any(k.startswith("critic.qf0.") for k in params):
-        return critic_from_params(params)
-    return mu_from_params(params)
+def critic_from_params(params: dict[str, Any]) -> CriticsChoice:
+    """The critic over the skills (``critic.qf0``) of a member's parameters, as the policy it is."""
+    return CriticsChoice(critic_network(params))
+
+
+def actor_from_params(params: dict[str, Any], objective=None):
+    """The deterministic actor (SB3's ``actor.mu``: Linear-ReLU ..., Linear-Tanh) of a member's parameters.  A
+    member that keeps its critic (``method.acting=critic``) acts by it: over the skills (a critic of the state
+    alone, :class:`CriticsChoice`), or over continuous actions (a critic of state and action,
+    :class:`CandidatesChoice`, scored by ``objective``: the method's :meth:`~gim.morl.methods.base.Method.
+    acting_objective`)."""
+    if not any(k.startswith("critic.qf0.") for k in params):
+        return mu_from_params(params)
+    q = critic_network(params)
+    if not any(k.startswith("actor.mu.") for k in params):  # the critic alone: over the skills (GIM-MORL)
+        return CriticsChoice(q)
+    mu = mu_from_params(params)
+    if int(q[0].in_features) == int(mu[0].in_features):  # a critic of the state alone: over the skills
+        return CriticsChoice(q)
+    return CandidatesChoice(mu, q, objective)
 
 
 def mu_from_params(params: dict[str, Any]):
@@ -239,7 +278,7 @@ def show_run(
         else:
             why = "kept no policies" if not run.members else "has no member serving it"
         raise UserError(f"{run.folder}: {cfg.method.name} {why} (preference {preference.tolist()})")
-    actor = actor_from_params(member.params)
+    actor = actor_from_params(member.params, cls.acting_objective(member, cfg))
     library = resolve_library(cfg, "cpu") if cls.uses_skills else None
     if max_frames is not None:
         every = max(every, math.ceil(int(cfg.env.sim.episode_steps) / max(1, max_frames - 1)))

@@ -90,7 +90,9 @@ def check_learner(cfg: DictConfig) -> None:
 
     acting = OmegaConf.select(cfg, "method.acting", default=None)
     critic = OmegaConf.select(cfg, "method.critic", default=None)
-    if str(getattr(acting, "value", acting)) == "critic" and str(getattr(critic, "value", critic)) != "skills":
+    hddpg = "skill_steps" in cfg.method  # the atomic learners' critic is of (state, action): acting by it is offered
+    by_critic = str(getattr(acting, "value", acting)) == "critic"
+    if hddpg and by_critic and str(getattr(critic, "value", critic)) != "skills":
         raise UserError(
             "method.acting=critic needs the critic over the skills (method.critic=skills): a continuous critic "
             "has no best skill to act by; with method.critic=continuous set method.acting=actor"

@@ -52,6 +52,12 @@ PAPER_RULES: dict[str, tuple[Any, str]] = {
         "GIM-MORL's HDDPG chooses skills by its {value} (Algorithm 2: the actor's output plus noise; 'critic': the "
         "critic's best skill plus the same noise)",
     ),
+    "atomic_acting": (
+        "actor",
+        "IM-MORL, OLS and TLO choose their wheel controls by their {value} (the paper's DDPG: the actor's output "
+        "plus noise; 'critic': the critic's best of the actor's action and the grid {{-1, 0, 1}}^4, plus the same "
+        "noise)",
+    ),
     "skill_order": ("paper", "GIM-MORL's skill line: {value} order (the paper's table order: 'paper')"),
     # recorded by runs under rules version 1 only (kept so that such runs are described as what they were)
     "atomic_train_freq": (
@@ -84,6 +90,7 @@ def updates_per_control_step(cfg) -> float:
 
 def rules_of(cfg) -> dict[str, Any]:
     """The rules of a phase-2 run's config."""
+    acting = "hddpg_acting" if "skill_steps" in cfg.method else "atomic_acting"  # HDDPG's skills or wheel controls
     return {
         "rules_version": RULES_VERSION,
         "relabel_replay": bool(cfg.protocol.relabel_replay),
@@ -92,7 +99,7 @@ def rules_of(cfg) -> dict[str, Any]:
         "blocks_between_moves": float(cfg.env.nonstationary.every_episodes) / int(cfg.protocol.episodes_per_preference),
         **{
             rule: str(getattr(cfg.method[key], "value", cfg.method[key]))
-            for rule, key in (("hddpg_critic", "critic"), ("hddpg_acting", "acting"), ("skill_order", "skill_order"))
+            for rule, key in (("hddpg_critic", "critic"), (acting, "acting"), ("skill_order", "skill_order"))
             if key in cfg.method
         },
     }

@@ -180,6 +180,12 @@ class Method(ABC):
         """The policies it learned."""
 
     @classmethod
+    def acting_objective(cls, member: CoverageMember, cfg):
+        """How a member acting by its critic over continuous actions scores its candidates, from the critic's
+        outputs (batch x outputs): None, the critic's one value (TLO: its thresholded objective)."""
+        return None
+
+    @classmethod
     def member_for(cls, members: list[CoverageMember], preference: np.ndarray) -> CoverageMember | None:
         """The member of a finished coverage set that serves ``preference``, by the method's own test rule
         (here: ``max w . V`` over the members' ``value``); None when no member serves it."""

@@ -29,6 +29,7 @@ from gim.ddpg import (
 )
 from gim.envs.wrappers import LinearScalarisation, scalarise
 from gim.morl.coverage_set import CoverageMember
+from gim.morl.critic_acting import CriticActing, CriticActingDDPG, acting_of
 from gim.morl.explorer import PreferenceExplorer
 from gim.morl.methods.base import EpisodeRecord, Method, fresh_policy, play
 from gim.morl.replay import RelabellingReplayBuffer
@@ -67,6 +68,10 @@ class IMMORL(Method):
         return LinearScalarisation(self.recorder, pref)
 
     def optimiser_class(self):
+        """The DDPG over the wheel controls: acting by its actor (the paper's), or by its critic's best candidate
+        (``method.acting=critic``, :mod:`gim.morl.critic_acting`)."""
+        if acting_of(self.cfg) == "critic":
+            return CriticActingDDPG, {"acting": "critic"}
         return PolicyDDPG, {}
 
     reward_key = "vector_reward"  # the info entry whose preference product is a transition's reward
@@ -193,10 +198,13 @@ class IMMORL(Method):
         self.explorer.load_state_dict(load_state(folder / "explorer"))
 
     def coverage_set(self) -> list[CoverageMember]:
+        """The store's policies; acting by the critic over the wheel controls, each keeps its critic too (it is
+        the policy: :class:`gim.morl.playback.CandidatesChoice`)."""
+        kept = ("actor.", "critic.qf0.") if isinstance(self.model, CriticActing) else ("actor.",)
         return [
             CoverageMember(
                 name=region_name(g),
-                params={k: v for k, v in s.params.items() if k.startswith("actor.")},
+                params={k: v for k, v in s.params.items() if k.startswith(kept)},
                 region=list(g),
                 beta=s.beta,
             )

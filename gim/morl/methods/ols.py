@@ -28,6 +28,7 @@ import numpy as np
 from scipy.optimize import linprog
 
 from gim.morl.coverage_set import CoverageMember
+from gim.morl.critic_acting import CriticActing
 from gim.morl.methods.base import TEST_STREAM, TRAIN_STREAM, Method, best_by_value, serve_and_adapt
 
 TOL = 1e-9
@@ -258,10 +259,12 @@ class OLS(Method):
         self.agent.load_replay(folder)
 
     def coverage_set(self) -> list[CoverageMember]:
+        """One member per corner weight; acting by the critic, each keeps its critic too (it is the policy)."""
+        kept = ("actor.", "critic.qf0.") if isinstance(self.agent.model, CriticActing) else ("actor.",)
         return [
             CoverageMember(
                 name=f"w1={m['weight'][0]:.3f}",
-                params={k: v for k, v in m["payload"].items() if k.startswith("actor.")},
+                params={k: v for k, v in m["payload"].items() if k.startswith(kept)},
                 region=m["weight"],
                 weight=m["weight"],
                 value=m["value"],

@@ -12,6 +12,7 @@ from gim.ddpg import (
     prepare_replay,
 )
 from gim.envs.wrappers import LinearScalarisation
+from gim.morl.critic_acting import CriticActing, CriticActingDDPG, acting_of
 from gim.morl.methods.base import EpisodeRecord, EpisodeRecorder, estimate_split, fresh_policy, play
 from gim.morl.replay import RelabellingReplayBuffer
 from gim.runs import stream_seed
@@ -36,7 +37,12 @@ class ScalarAgent:
         self.env = (wrap or LinearScalarisation)(recorder, np.full(n, 1.0 / n))
         self.relabel = bool(cfg.protocol.relabel_replay)
         cls = model_cls or PolicyDDPG
-        if self.relabel and "replay_buffer_class" not in extra and cls is PolicyDDPG:
+        if acting_of(cfg) == "critic":  # by the critic's best candidate (gim.morl.critic_acting)
+            cls = CriticActingDDPG if cls is PolicyDDPG else cls
+            if not issubclass(cls, CriticActing):
+                raise ValueError(f"{cls.__name__} cannot act by its critic")
+            extra = dict(extra, acting="critic")
+        if self.relabel and "replay_buffer_class" not in extra and issubclass(cls, PolicyDDPG):
             extra = dict(
                 extra,
                 replay_buffer_class=RelabellingReplayBuffer,

@@ -31,6 +31,7 @@ from torch import nn
 from gim.ddpg import ActsFromTheStart, LeanActing, no_grad_for
 from gim.ddpg_step import manual_ddpg_step, mlp_networks, soft_update, target_pairs
 from gim.morl.coverage_set import CoverageMember
+from gim.morl.critic_acting import CriticActing, acting_of
 from gim.morl.methods.base import TEST_STREAM, TRAIN_STREAM, Method, best_by_value, serve_and_adapt
 from gim.morl.replay import VectorRewardReplayBuffer
 
@@ -71,6 +72,13 @@ class TLOPolicy(TD3Policy):
     def make_critic(self, features_extractor=None) -> VectorCritic:
         kwargs = self._update_features_extractor(self.critic_kwargs, features_extractor)
         return VectorCritic(**kwargs, n_objectives=self.n_objectives).to(self.device)
+
+
+def tlo_objective(q: th.Tensor, primary: int, threshold: float, c: float) -> th.Tensor:
+    """TLO's actor objective per row of the critic's outputs ``q`` (batch x objectives): ``clamp(q_primary,
+    max=threshold) + c * sum of the other objectives' q``."""
+    secondary = [i for i in range(q.shape[1]) if i != primary]
+    return th.clamp(q[:, primary], max=threshold) + c * q[:, secondary].sum(dim=1)
 
 
 class TLODDPG(ActsFromTheStart, LeanActing, DDPG):
@@ -126,6 +134,11 @@ class TLODDPG(ActsFromTheStart, LeanActing, DDPG):
             self.actor.optimizer.step()
             soft_update(pairs, self.tau)
 
+    def actor_objective(self, q: th.Tensor) -> th.Tensor:
+        """What the actor maximises, per row of the critic's outputs (:func:`tlo_objective` at this policy's
+        threshold)."""
+        return tlo_objective(q, self.primary, self.threshold, self.c)
+
     def _critic_grad(self, q, target):
         """The gradient of ``mse_loss(q, target) * n_objectives`` at ``q``: ``mse_loss_backward`` with the
         product's gradient ``n_objectives``."""
@@ -143,6 +156,14 @@ class TLODDPG(ActsFromTheStart, LeanActing, DDPG):
         if secondary:
             g[:, secondary] = (base * self.c).unsqueeze(1).expand(-1, len(secondary))
         return g
+
+
+class CriticActingTLODDPG(CriticActing, TLODDPG):
+    """TLO's DDPG acting by its critic's best candidate (``method.acting=critic``, :mod:`gim.morl.critic_acting`),
+    the candidates scored by its own actor objective."""
+
+    def acting_values(self, obs, actions):
+        return self.actor_objective(th.cat(self.critic(obs, actions), dim=1))
 
 
 class TLO(Method):
@@ -169,7 +190,7 @@ class TLO(Method):
             self.recorder,
             seed,
             self.device,
-            model_cls=TLODDPG,
+            model_cls=CriticActingTLODDPG if acting_of(cfg) == "critic" else TLODDPG,
             n_objectives=self.n_objectives,
             primary=self.primary,
             c=float(cfg.method.c),
@@ -222,11 +243,19 @@ class TLO(Method):
         self.members = {int(k): {"value": v, "params": policies.get(f"t{k}", {})} for k, v in values.items()}
         self.agent.load_replay(folder)
 
+    @classmethod
+    def acting_objective(cls, member: CoverageMember, cfg):
+        """A member acting by its critic scores the candidates by its threshold's actor objective."""
+        primary, threshold, c = int(cfg.scenario.tlo_objective), float(member.threshold), float(cfg.method.c)
+        return lambda q: tlo_objective(q, primary, threshold, c)
+
     def coverage_set(self) -> list[CoverageMember]:
+        """One member per threshold; acting by the critic, each keeps its critic too (it is the policy)."""
+        kept = ("actor.", "critic.qf0.") if isinstance(self.agent.model, CriticActing) else ("actor.",)
         return [
             CoverageMember(
                 name=f"tau={self.thresholds[k]:g}",
-                params={n: v for n, v in m["params"].items() if n.startswith("actor.")},
+                params={n: v for n, v in m["params"].items() if n.startswith(kept)},
                 region=[self.primary, self.thresholds[k]],
                 threshold=self.thresholds[k],
                 value=m["value"],

@@ -1,0 +1,113 @@
+"""Acting by the critic over continuous actions: ``method.acting=critic`` for IM-MORL, OLS and TLO.
+
+The counterpart, for the learners over the four wheel controls, of GIM-MORL's HDDPG acting by its critic's best
+skill (:class:`gim.morl.hddpg.SkillCriticHDDPG`, ``method.acting=critic``, the project's default for GIM-MORL
+since ``cf0140d``).  A continuous critic has no exact best action, so the policy is the critic's best of a fixed
+set of candidates: the actor's own action ``mu(s)`` and the ``3^d`` points of the grid ``{-1, 0, 1}^d`` of the
+action box (81 for the robot's four wheel controls), scored by what the actor maximises (DDPG: ``Q(s, a)``; TLO:
+its thresholded objective, :meth:`gim.morl.methods.tlo.TLODDPG.actor_objective`).  The same OU noise is added and
+the sum clipped to the box, as SB3 clips, in training and in testing; served without learning it is the best
+candidate itself (:func:`gim.ddpg.deterministic_actor`, SB3's :meth:`predict`).  The candidates are fixed, so no
+random stream is drawn and a resumed run acts as an unbroken one.  Everything else (the critic's and the actor's
+updates, the replay) is the learner's own: the actor still learns to maximise its critic, but chooses nothing.
+
+``acting="actor"`` (the default: the paper's DDPG) leaves the learners untouched: they build their own classes
+(:class:`gim.ddpg.PolicyDDPG`, :class:`gim.morl.methods.tlo.TLODDPG`), and :class:`CriticActingDDPG` and
+``CriticActingTLODDPG`` only under ``acting="critic"``.  The probe that measured how far the actors are from
+their critics' best is ``docs/data/atomic_actor_probe.py`` (docs/results.md).
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+from gim.ddpg import PolicyDDPG
+
+ACTINGS = ("actor", "critic")
+
+
+def action_grid(dim: int):
+    """The ``3^dim`` points of ``{-1, 0, 1}^dim`` (a float32 tensor, rows in ``itertools.product`` order)."""
+    import torch as th
+
+    return th.tensor(list(itertools.product((-1.0, 0.0, 1.0), repeat=int(dim))), dtype=th.float32)
+
+
+def best_candidates(obs, actor_actions, grid, values):
+    """Per row of ``obs`` (a ``batch x features`` tensor), the best by ``values`` (``(obs, actions) -> batch``
+    scores) of its actor's action (``actor_actions``, ``batch x dim``) and every row of ``grid`` (``k x dim``); the
+    actor's action wins a tie, then the grid's first."""
+    import torch as th
+
+    n, k = obs.shape[0], grid.shape[0]
+    candidates = th.cat([actor_actions.unsqueeze(1), grid.to(obs.device).expand(n, k, -1)], dim=1)  # n x (1+k) x d
+    flat_obs = obs.unsqueeze(1).expand(n, k + 1, obs.shape[1]).reshape(n * (k + 1), obs.shape[1])
+    scores = values(flat_obs, candidates.reshape(n * (k + 1), -1)).reshape(n, k + 1)
+    best = scores.argmax(dim=1)  # the first maximum: the actor's action on a tie
+    return candidates[th.arange(n, device=obs.device), best]
+
+
+class CriticActing:
+    """Mixin for an SB3 DDPG over a ``[-1, 1]`` action box (before the learner's class in the bases): with
+    ``acting="critic"`` it acts by its critic's best candidate (the module's docstring), else as the learner."""
+
+    acting = "actor"
+
+    def __init__(self, *args, acting: str = "actor", **kwargs) -> None:
+        if acting not in ACTINGS:
+            raise ValueError(f"acting must be 'actor' or 'critic' (got {acting!r})")
+        self.acting = acting
+        super().__init__(*args, **kwargs)
+        low, high = self.action_space.low, self.action_space.high
+        if not (np.all(low == -1.0) and np.all(high == 1.0)):
+            raise ValueError("acting by the critic needs the action box [-1, 1]^d (the robot's wheel controls)")
+        self._grid = action_grid(self.action_space.shape[0])
+
+    def acting_values(self, obs, actions):
+        """What the actor maximises, per row: the critic's ``Q(s, a)`` (TLO overrides it with its objective)."""
+        import torch as th
+
+        return th.cat(self.critic(obs, actions), dim=1)[:, 0]
+
+    def greedy_actions(self, obs):
+        """The critic's best candidate per observation (a tensor batch)."""
+        import torch as th
+
+        with th.no_grad():
+            return best_candidates(obs, self.actor(obs), self._grid, self.acting_values)
+
+    def _sample_action(self, learning_starts, action_noise=None, n_envs=1):
+        if self.acting != "critic":
+            return super()._sample_action(learning_starts, action_noise, n_envs)
+        import torch as th
+
+        # from the first step (as ActsFromTheStart), the critic's best candidate plus the noise, clipped as SB3 does
+        obs = np.array(self._last_obs).reshape((-1, *self.observation_space.shape))
+        actions = self.greedy_actions(th.as_tensor(obs, device=self.device)).cpu().numpy()
+        actions = actions.reshape((-1, *self.action_space.shape))
+        if action_noise is not None:
+            actions = np.minimum(np.maximum(actions + action_noise(), -1), 1)
+        return actions, actions
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=False):
+        """SB3's ``predict``; acting by the critic, its best candidate (SB3's DDPG adds no noise here either)."""
+        if self.acting != "critic":
+            return super().predict(observation, state, episode_start, deterministic)
+        import torch as th
+
+        obs = np.asarray(observation, dtype=np.float32)
+        batch = obs.reshape((-1, *self.observation_space.shape))
+        actions = self.greedy_actions(th.as_tensor(batch, device=self.device)).cpu().numpy()
+        return (actions if obs.ndim > len(self.observation_space.shape) else actions[0]), state
+
+
+def acting_of(cfg) -> str:
+    """The run's ``method.acting`` (``actor`` where the method has none)."""
+    acting = cfg.method.get("acting", "actor")
+    return str(getattr(acting, "value", acting))
+
+
+class CriticActingDDPG(CriticActing, PolicyDDPG):
+    """IM-MORL's and OLS's DDPG (:class:`gim.ddpg.PolicyDDPG`) acting by its critic's best candidate."""
