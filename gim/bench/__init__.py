@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from gim.bench.common import _filled, box_env, env_steps_per_second, throwaway_library
 from gim.bench.env import bench_env, bench_startup
-from gim.bench.learner import bench_batched, bench_sanity, bench_update, gemm_floor_ms, update_gemms
+from gim.bench.learner import bench_acting, bench_batched, bench_sanity, bench_update, gemm_floor_ms, update_gemms
 from gim.bench.price import bench_price, oracle_step_seconds, run_seconds, step_costs
 from gim.bench.throughput import SB3_DEFAULTS, bench_capql, bench_learning_step, bench_morl, bench_skills
 
@@ -18,6 +18,7 @@ __all__ = [
     "BENCHMARKS",
     "SB3_DEFAULTS",
     "_filled",
+    "bench_acting",
     "bench_batched",
     "bench_capql",
     "bench_env",
@@ -51,12 +52,13 @@ BENCHMARKS: dict[str, tuple] = {
     "price": (bench_price, "price", []),
     "sanity": (bench_sanity, "sanity", []),
     "capql": (bench_capql, "capql", ["budget=default"]),  # the optional extra (MORL-Baselines)
+    "acting": (bench_acting, "acting", ["budget=default"]),  # acting by the critic against by the actor
 }
 
 
 #: what a bare ``gim bench`` (``make bench``) runs, in this order: all but the minutes-long sanity anchor and
 #: CAPQL's (the optional extra)
-ALL = ("env", "update", "batched", "step", "skills", "startup", "morl", "price")
+ALL = ("env", "update", "batched", "step", "acting", "skills", "startup", "morl", "price")
 
 
 def run_benchmarks(name: str | None, overrides: list[str]) -> dict:

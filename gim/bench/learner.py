@@ -121,6 +121,54 @@ def bench_update(overrides: list[str], updates: int = 200) -> dict:
     }
 
 
+def _acting_ms(model, decisions: int, noise) -> float:
+    """Milliseconds per acting decision (``_sample_action`` on a fresh observation, the noise added)."""
+    rng = np.random.default_rng(0)
+    obs = rng.random((decisions, 1, model.observation_space.shape[0]), dtype=np.float32)
+    start = time.perf_counter()
+    for o in obs:
+        model._last_obs = o
+        model._sample_action(0, noise, 1)
+    return 1000 * (time.perf_counter() - start) / decisions
+
+
+def bench_acting(overrides: list[str], decisions: int = 500, updates: int = 100) -> dict:
+    """An atomic learner's acting decision (the 144-d observation, the four wheel controls, its networks):
+    by its actor (the lean path, the paper's DDPG) against by its critic's best of the actor's action and the 81
+    grid points (``method.acting=critic``, :mod:`gim.morl.critic_acting`), beside one gradient step, all in this
+    process; ``per_control_step_ratio`` is acting plus one update, critic over actor (the env's step left out)."""
+    import torch
+    from stable_baselines3.common.noise import OrnsteinUhlenbeckActionNoise
+
+    from gim.ddpg import PolicyDDPG, make_ddpg, quiet_logger, resolve_device
+    from gim.morl.critic_acting import CriticActingDDPG
+
+    cfg = compose([*overrides, "method=im_morl"])
+    d = cfg.method.ddpg
+    torch.set_num_threads(1)
+    dev = resolve_device(cfg.compute)
+    actor = _filled(make_ddpg(PolicyDDPG, box_env(), d, 0, dev), 2000)
+    critic = _filled(make_ddpg(CriticActingDDPG, box_env(), d, 0, dev, acting="critic"), 2000)
+    for m in (actor, critic):
+        m.set_logger(quiet_logger())
+    noise = OrnsteinUhlenbeckActionNoise(np.zeros(4), np.full(4, 0.2))
+    rows = {"actor_acting_ms": [], "critic_acting_ms": [], "update_ms": []}
+    for _ in range(3):  # interleaved repeats: the machine's load changes under all three alike
+        rows["actor_acting_ms"].append(_acting_ms(actor, decisions, noise))
+        rows["critic_acting_ms"].append(_acting_ms(critic, decisions, noise))
+        rows["update_ms"].append(_update_ms(actor, updates))
+    med = {k: float(np.median(v)) for k, v in rows.items()}
+    return {
+        "device": dev,
+        "candidates": 82,
+        **{k: round(v, 3) for k, v in med.items()},
+        "critic_acting_over_actor": round(med["critic_acting_ms"] / med["actor_acting_ms"], 3),
+        "per_control_step_ratio": round(
+            (med["critic_acting_ms"] + med["update_ms"]) / (med["actor_acting_ms"] + med["update_ms"]), 3
+        ),
+    }
+
+
 def bench_batched(overrides: list[str], ns: tuple[int, ...] = (1, 2, 5, 10), updates: int = 50) -> dict:
     """N independent DDPG updates (phase 2's atomic learner: [400, 300], batch 64, 144-d observation) as one
     batched step (:class:`gim.batched_ddpg.BatchedDDPG`) against N separate written-out steps in this process,
