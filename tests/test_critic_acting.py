@@ -79,9 +79,13 @@ def test_a_ddpg_acting_by_its_critic_serves_the_critics_best_candidate_and_adds_
     assert np.array_equal(action, buffer_action)
     _quadratic_critic(model, [0.0])  # the grid's 0 is the best: the noise around it
     assert deterministic_actor(model)(obs).tolist() == pytest.approx([0.0])
+    np.random.seed(0)  # SB3's OU noise draws from numpy's global stream
     noise = OrnsteinUhlenbeckActionNoise(np.zeros(1), np.full(1, 0.3))
     noisy = [model._sample_action(0, noise, 1)[0][0, 0] for _ in range(50)]
-    assert len(set(noisy)) == 50 and all(-1 <= a <= 1 for a in noisy)  # OU noise around 0, inside the box
+    np.random.seed(0)
+    same = OrnsteinUhlenbeckActionNoise(np.zeros(1), np.full(1, 0.3))
+    np.testing.assert_allclose(noisy, [np.clip(0.0 + same()[0], -1, 1) for _ in range(50)], atol=1e-7)
+    assert len(set(noisy)) == 50  # the best candidate, 0, plus the noise, clipped to the box
     _quadratic_critic(model, [-0.4])  # now the actor's own action is the best
     assert deterministic_actor(model)(obs).tolist() == pytest.approx([-0.4])
     member = actor_from_params(
@@ -153,3 +157,78 @@ def test_the_default_is_the_papers_ddpg_for_every_atomic_learner():
         assert rules["atomic_acting"] == "actor" and "hddpg_acting" not in rules
         assert not any("wheel controls" in x for x in rule_differences([rules]))
     assert "atomic_acting" not in rules_of(compose(["method=gim_morl"]))
+
+
+@pytest.mark.parametrize(
+    "scenario, group, method, seed",
+    [("ts", "stationary", "im_morl", 0), ("sar", "stationary", "tlo", 3), ("rg", "nonstationary", "ols", 5)],
+)
+def test_an_atomic_learner_acting_by_its_actor_hashes_as_before_the_option(scenario, group, method, seed):
+    """The packed records of the one-commit run of ``d4b6944`` (before ``method.acting`` existed for these
+    learners) keep their config hash: their finished runs are still recognised, and skipped, at this commit."""
+    import json
+    from pathlib import Path
+
+    from gim.morl.protocol import _hash_of_run
+
+    record = Path(__file__).parents[1] / "docs/data/reproduce-d4b6944/morl" / scenario / group / method / f"seed{seed}"
+    stored = json.loads((record / "checkpoint" / "state.json").read_text())["config_hash"]
+    runs = "/work/main/runs/reproduce-d4b6944"  # the run's runs_dir and skills, as its scripts passed them
+    overrides = [f"scenario={scenario}", f"stationary={str(group == 'stationary').lower()}", f"method={method}"]
+    overrides += [f"seed={seed}", f"skills={runs}/skills/gime/seed{seed}/library", f"runs_dir={runs}"]
+    assert _hash_of_run(compose(["budget=default", *overrides])) == stored
+    assert _hash_of_run(compose(["budget=default", *overrides, "method.acting=critic"])) != stored
+
+
+def test_each_atomic_learner_builds_its_own_class_by_default_and_the_critic_acting_one_when_asked():
+    """``acting=actor``: the learners' own classes (PolicyDDPG, TLODDPG); ``critic``: their critic-acting
+    subclasses, with the same replay buffers (relabelled for IM-MORL and OLS, vector rewards for TLO)."""
+    from gim.ddpg import PolicyDDPG
+    from gim.envs import make_env
+    from gim.morl.critic_acting import CriticActing
+    from gim.morl.methods import method_class
+    from gim.morl.methods.tlo import TLODDPG, CriticActingTLODDPG
+    from gim.morl.replay import RelabellingReplayBuffer, VectorRewardReplayBuffer
+
+    expected = {"im_morl": (PolicyDDPG, CriticActingDDPG), "ols": (PolicyDDPG, CriticActingDDPG)}
+    expected["tlo"] = (TLODDPG, CriticActingTLODDPG)
+    for name, classes in expected.items():
+        for acting, cls in zip(("actor", "critic"), classes, strict=True):
+            cfg = compose([f"method={name}", f"method.acting={acting}"])
+            method = method_class(name)(cfg, make_env(cfg), 0, device="cpu")
+            model = method.model if name == "im_morl" else method.agent.model
+            assert type(model) is cls and isinstance(model, CriticActing) == (acting == "critic")
+            buffer = VectorRewardReplayBuffer if name == "tlo" else RelabellingReplayBuffer
+            assert type(model.replay_buffer) is buffer
+            method.close()
+
+
+def test_tlo_acting_by_its_critic_follows_its_threshold():
+    """The same critic, two thresholds: below the first, the candidate with the larger secondary value wins (the
+    primary is clamped alike); above it, the one with the larger primary value."""
+    from gim.envs import make_env
+    from gim.morl.methods import method_class
+
+    cfg = compose(["method=tlo", "method.acting=critic"])
+    method = method_class("tlo")(cfg, make_env(cfg), 0, device="cpu")
+    model = method.agent.model
+    obs_dim = model.observation_space.shape[0]
+    q = model.critic.qf0
+    first, second, last = (m for m in q if isinstance(m, torch.nn.Linear))
+    primary = model.primary
+    with torch.no_grad():
+        for layer in (first, second, last):
+            layer.weight.zero_()
+            layer.bias.zero_()
+        # hidden units: relu(a_0), relu(-a_0); Q_primary = 2 relu(a_0), Q_secondary = relu(-a_0)
+        first.weight[0, obs_dim], first.weight[1, obs_dim] = 1.0, -1.0
+        second.weight[0, 0], second.weight[1, 1] = 1.0, 1.0
+        last.weight[primary, 0], last.weight[1 - primary, 1] = 2.0, 1.0
+        model.actor.mu[-2].weight.zero_()
+        model.actor.mu[-2].bias.zero_()  # the actor says 0: Q = (0, 0)
+    obs = torch.zeros(1, obs_dim)
+    model.threshold = 10.0  # a_0 = 1 gives primary 2 (under the threshold), a_0 = -1 gives 0.01 * 1
+    assert model.greedy_actions(obs)[0, 0].item() == 1.0
+    model.threshold = 0.0  # the primary clamps to 0 wherever a_0 >= 0: the secondary decides, a_0 = -1
+    assert model.greedy_actions(obs)[0, 0].item() == -1.0
+    method.close()

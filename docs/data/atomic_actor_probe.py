@@ -28,6 +28,7 @@ import torch as th
 import yaml
 from safetensors.torch import load_file
 
+from gim.morl.methods.tlo import tlo_objective
 from gim.morl.playback import critic_from_params, mu_from_params
 
 GRID = th.tensor(list(itertools.product((-1.0, 0.0, 1.0), repeat=4)))  # 81 actions of the box's grid
@@ -49,8 +50,7 @@ def score_fn(method: str, member: str, cfg: dict):
     primary, c = int(cfg["scenario"]["tlo_objective"]), float(cfg["method"]["c"])
     thresholds = [float(t) for t in cfg["scenario"]["tlo_thresholds"]] or [0.0]
     threshold = thresholds[int(member.lstrip("t"))]
-    secondary = [i for i in range(2) if i != primary]
-    return lambda q: th.clamp(q[..., primary], max=threshold) + c * q[..., secondary].sum(dim=-1)
+    return lambda q: tlo_objective(q, primary, threshold, c)
 
 
 def probe_member(params: dict, obs: th.Tensor, score) -> dict[str, float]:

@@ -191,7 +191,15 @@ def _hash_of_run(cfg: DictConfig, library=None) -> str:
     retrained in place, under other skill rewards say, does not pass for the one the run read)."""
     keys = ("seed", "stationary", "scenario", "method", "protocol", "env", "compute")
     extra = {} if library is None else {"library_weights": str(library.manifest["weights"]["sha256"])}
-    return runs.config_hash(cfg, keys, skills=str(cfg.skills), **extra)
+    # an atomic learner acting by its actor (the paper's DDPG, the default) hashes as before the option existed,
+    # so its finished runs and their records stay recognised across commits
+    acting = cfg.method.get("acting", "actor")
+    drop = (
+        ("method.acting",)
+        if "skill_steps" not in cfg.method and str(getattr(acting, "value", acting)) == "actor"
+        else ()
+    )
+    return runs.config_hash(cfg, keys, drop=drop, skills=str(cfg.skills), **extra)
 
 
 def _row(phase: str, block: int, pref: np.ndarray, rec) -> dict:

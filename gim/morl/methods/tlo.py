@@ -101,7 +101,6 @@ class TLODDPG(ActsFromTheStart, LeanActing, DDPG):
         backward pass, one ``_foreach`` soft update per network."""
         self.policy.set_training_mode(True)
         self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
-        secondary = [i for i in range(self.n_objectives) if i != self.primary]
         nets = mlp_networks(self)
         lean = getattr(self, "lean_update", True) and getattr(self, "manual_update", True)
         if nets is not None and lean:  # the same step written out
@@ -127,8 +126,7 @@ class TLODDPG(ActsFromTheStart, LeanActing, DDPG):
             self.critic.optimizer.step()
             with no_grad_for(critic_params):
                 q = th.cat(self.critic(batch.observations, self.actor(batch.observations)), dim=1)
-                objective = th.clamp(q[:, self.primary], max=self.threshold) + self.c * q[:, secondary].sum(dim=1)
-                actor_loss = -objective.mean()
+                actor_loss = -self.actor_objective(q).mean()
                 self.actor.optimizer.zero_grad()
                 actor_loss.backward()
             self.actor.optimizer.step()
@@ -246,6 +244,8 @@ class TLO(Method):
     @classmethod
     def acting_objective(cls, member: CoverageMember, cfg):
         """A member acting by its critic scores the candidates by its threshold's actor objective."""
+        if member.threshold is None:
+            return None
         primary, threshold, c = int(cfg.scenario.tlo_objective), float(member.threshold), float(cfg.method.c)
         return lambda q: tlo_objective(q, primary, threshold, c)
 
