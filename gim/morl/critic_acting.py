@@ -7,9 +7,10 @@ set of candidates: the actor's own action ``mu(s)`` and the ``3^d`` points of th
 action box (81 for the robot's four wheel controls), scored by what the actor maximises (DDPG: ``Q(s, a)``; TLO:
 its thresholded objective, :meth:`gim.morl.methods.tlo.TLODDPG.actor_objective`).  The same OU noise is added and
 the sum clipped to the box, as SB3 clips, in training and in testing; served without learning it is the best
-candidate itself (:func:`gim.ddpg.deterministic_actor`, SB3's :meth:`predict`).  The candidates are fixed, so no
-random stream is drawn and a resumed run acts as an unbroken one.  Everything else (the critic's and the actor's
-updates, the replay) is the learner's own: the actor still learns to maximise its critic, but chooses nothing.
+candidate itself (:func:`gim.ddpg.deterministic_actor`, SB3's :meth:`predict`).  The candidates are fixed:
+acting by the critic draws no random stream of its own (the OU noise is the learner's, as by the actor).
+Everything else (the critic's and the actor's updates, the replay) is the learner's own: the actor still learns
+to maximise its critic, but chooses nothing.
 
 ``acting="actor"`` (the default: the paper's DDPG) leaves the learners untouched: they build their own classes
 (:class:`gim.ddpg.PolicyDDPG`, :class:`gim.morl.methods.tlo.TLODDPG`), and :class:`CriticActingDDPG` and
