@@ -71,6 +71,7 @@ def test_a_ddpg_acting_by_its_critic_serves_the_critics_best_candidate_and_adds_
         model.actor.mu[-2].bias.fill_(float(np.arctanh(-0.4)))
     obs = np.array([-0.5, 0.01], dtype=np.float32)
     assert deterministic_actor(model)(obs).tolist() == pytest.approx([1.0])  # the grid's 1 beats the actor's -0.4
+    assert model.actor_beaten(np.stack([obs, obs + 0.1])) == 1.0 and np.isnan(model.actor_beaten(np.zeros((0, 2))))
     assert model.predict(obs)[0].tolist() == pytest.approx([1.0])
     assert model.predict(np.stack([obs, obs]))[0].shape == (2, 1)
     model._last_obs = obs.reshape(1, -1)
@@ -88,6 +89,7 @@ def test_a_ddpg_acting_by_its_critic_serves_the_critics_best_candidate_and_adds_
     assert len(set(noisy)) == 50  # the best candidate, 0, plus the noise, clipped to the box
     _quadratic_critic(model, [-0.4])  # now the actor's own action is the best
     assert deterministic_actor(model)(obs).tolist() == pytest.approx([-0.4])
+    assert model.actor_beaten(np.stack([obs, obs + 0.1])) == 0.0
     member = actor_from_params(
         {k: v for k, v in model.policy.state_dict().items() if k.startswith(("actor.", "critic.qf0."))}
     )
@@ -123,6 +125,7 @@ def test_an_atomic_learner_acting_by_its_critic_records_the_rule_and_plays_back_
     cfg = compose([f"method={method}", "method.acting=critic", f"runs_dir={tmp_path}"])
     summary = run_protocol(cfg, progress=False)
     assert summary["rules"]["atomic_acting"] == "critic"
+    assert 0 <= summary["method_metrics"]["atomic_actor_beaten"] <= 1
     line = PAPER_RULES["atomic_acting"][1].format(value="critic")
     assert line in rule_differences([summary["rules"]])
     assert "the grid {-1, 0, 1}^4" in line
@@ -200,6 +203,8 @@ def test_each_atomic_learner_builds_its_own_class_by_default_and_the_critic_acti
             assert type(model) is cls and isinstance(model, CriticActing) == (acting == "critic")
             buffer = VectorRewardReplayBuffer if name == "tlo" else RelabellingReplayBuffer
             assert type(model.replay_buffer) is buffer
+            metrics = method.run_metrics()  # only acting by the critic adds a metric: default records stay
+            assert list(metrics) == (["atomic_actor_beaten"] if acting == "critic" else [])
             method.close()
 
 

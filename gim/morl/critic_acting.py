@@ -79,6 +79,23 @@ class CriticActing:
         with th.no_grad():
             return best_candidates(obs, self.actor(obs), self._grid, self.acting_values)
 
+    def actor_beaten(self, observations: np.ndarray) -> float:
+        """The share of ``observations`` at which some grid point has a higher acting value than the actor's own
+        action (nan for none): 0 for an actor that maximises its critic (``docs/data/atomic_actor_probe.py``'s
+        ``beaten``)."""
+        import torch as th
+
+        if len(observations) == 0:
+            return float("nan")
+        with th.no_grad():
+            obs = th.as_tensor(np.asarray(observations), device=self.device)
+            n, k = obs.shape[0], self._grid.shape[0]
+            grid = self._grid.to(obs.device)
+            flat_obs = obs.unsqueeze(1).expand(n, k, obs.shape[1]).reshape(n * k, obs.shape[1])
+            on_grid = self.acting_values(flat_obs, grid.repeat(n, 1)).reshape(n, k)
+            own = self.acting_values(obs, self.actor(obs))
+            return float((on_grid.max(dim=1).values > own).float().mean())
+
     def _sample_action(self, learning_starts, action_noise=None, n_envs=1):
         if self.acting != "critic":
             return super()._sample_action(learning_starts, action_noise, n_envs)
@@ -102,6 +119,17 @@ class CriticActing:
         batch = obs.reshape((-1, *self.observation_space.shape))
         actions = self.greedy_actions(th.as_tensor(batch, device=self.device)).cpu().numpy()
         return (actions if obs.ndim > len(self.observation_space.shape) else actions[0]), state
+
+
+def acting_metrics(model) -> dict[str, float]:
+    """A finished run's metric of a learner acting by its critic: ``atomic_actor_beaten``, the share of its last
+    replay buffer's states (2,000 evenly spaced) at which a grid point beats its actor's action (none for a
+    learner acting by its actor: its records stay as they were)."""
+    from gim.morl.replay import replay_states
+
+    if not isinstance(model, CriticActing) or model.acting != "critic":
+        return {}
+    return {"atomic_actor_beaten": model.actor_beaten(replay_states(model.replay_buffer))}
 
 
 def acting_of(cfg) -> str:

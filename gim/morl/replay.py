@@ -24,6 +24,15 @@ from stable_baselines3.common.buffers import ReplayBuffer
 from gim.checkpoint import load_replay, save_replay
 
 
+def replay_states(buffer, n: int = 2000) -> np.ndarray:
+    """Up to ``n`` evenly spaced observations of an SB3 replay buffer of one env (oldest to newest), for the
+    end-of-run metrics that read the states a learner trained on."""
+    size = buffer.size()
+    if not size:
+        return np.zeros((0, *buffer.obs_shape), dtype=buffer.observations.dtype)
+    return buffer.observations[np.linspace(0, size - 1, num=min(size, n)).astype(int), 0]
+
+
 class VectorRewardReplayBuffer(ReplayBuffer):
     """SB3's replay buffer plus each transition's vector reward (``info[info_key]``)."""
 

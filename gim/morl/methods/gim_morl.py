@@ -10,6 +10,7 @@ import numpy as np
 
 from gim.morl.hddpg import HDDPG, SkillCriticHDDPG, SkillExecution, pre_tanh_abs_mean
 from gim.morl.methods.im_morl import IMMORL
+from gim.morl.replay import replay_states
 
 #: the behaviour checks this process has made for skill lines, by library weights, device, env and tau: the check
 #: is deterministic, and a process that runs several GIM-MORL runs on one library (a sweep's worker, the tests)
@@ -119,10 +120,7 @@ class GIMMORL(IMMORL):
         (Path(folder) / "skill_choices.json").write_text(json.dumps(out, indent=2))
 
     def run_metrics(self) -> dict[str, float]:
-        buf = self.model.replay_buffer
-        n = buf.size()
-        idx = np.linspace(0, n - 1, num=min(n, 2000)).astype(int) if n else np.array([], dtype=int)
-        obs = buf.observations[idx, 0] if n else np.zeros((0, self.recorder.observation_space.shape[0]))
+        obs = replay_states(self.model.replay_buffer)
         out = {"hddpg_pre_tanh_abs_mean": pre_tanh_abs_mean(self.model, obs)}
         if isinstance(self.model, SkillCriticHDDPG):
             out["hddpg_actor_follows_critic"] = self.model.actor_follows_critic(obs)

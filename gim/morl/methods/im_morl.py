@@ -29,7 +29,7 @@ from gim.ddpg import (
 )
 from gim.envs.wrappers import LinearScalarisation, scalarise
 from gim.morl.coverage_set import CoverageMember
-from gim.morl.critic_acting import CriticActing, CriticActingDDPG, acting_of
+from gim.morl.critic_acting import CriticActing, CriticActingDDPG, acting_metrics, acting_of
 from gim.morl.explorer import PreferenceExplorer
 from gim.morl.methods.base import EpisodeRecord, Method, fresh_policy, play
 from gim.morl.replay import RelabellingReplayBuffer
@@ -196,6 +196,9 @@ class IMMORL(Method):
         if self.last_preference is not None:
             self.set_preference(self.last_preference)
         self.explorer.load_state_dict(load_state(folder / "explorer"))
+
+    def run_metrics(self) -> dict[str, float]:
+        return acting_metrics(self.model)
 
     def coverage_set(self) -> list[CoverageMember]:
         """The store's policies; acting by the critic over the wheel controls, each keeps its critic too (it is

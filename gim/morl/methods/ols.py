@@ -28,7 +28,7 @@ import numpy as np
 from scipy.optimize import linprog
 
 from gim.morl.coverage_set import CoverageMember
-from gim.morl.critic_acting import CriticActing
+from gim.morl.critic_acting import CriticActing, acting_metrics
 from gim.morl.methods.base import TEST_STREAM, TRAIN_STREAM, Method, best_by_value, serve_and_adapt
 
 TOL = 1e-9
@@ -257,6 +257,9 @@ class OLS(Method):
         self.search.load_state_dict(meta["search"], payloads)
         self.reuses, self.log = int(meta["reuses"]), meta["log"]
         self.agent.load_replay(folder)
+
+    def run_metrics(self) -> dict[str, float]:
+        return acting_metrics(self.agent.model)
 
     def coverage_set(self) -> list[CoverageMember]:
         """One member per corner weight; acting by the critic, each keeps its critic too (it is the policy)."""

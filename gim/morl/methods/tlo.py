@@ -31,7 +31,7 @@ from torch import nn
 from gim.ddpg import ActsFromTheStart, LeanActing, no_grad_for
 from gim.ddpg_step import manual_ddpg_step, mlp_networks, soft_update, target_pairs
 from gim.morl.coverage_set import CoverageMember
-from gim.morl.critic_acting import CriticActing, acting_of
+from gim.morl.critic_acting import CriticActing, acting_metrics, acting_of
 from gim.morl.methods.base import TEST_STREAM, TRAIN_STREAM, Method, best_by_value, serve_and_adapt
 from gim.morl.replay import VectorRewardReplayBuffer
 
@@ -248,6 +248,9 @@ class TLO(Method):
             return None
         primary, threshold, c = int(cfg.scenario.tlo_objective), float(member.threshold), float(cfg.method.c)
         return lambda q: tlo_objective(q, primary, threshold, c)
+
+    def run_metrics(self) -> dict[str, float]:
+        return acting_metrics(self.agent.model)
 
     def coverage_set(self) -> list[CoverageMember]:
         """One member per threshold; acting by the critic, each keeps its critic too (it is the policy)."""
