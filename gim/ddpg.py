@@ -358,6 +358,34 @@ def _optimiser(ddpg, device: str) -> dict:
     return {"optimizer_kwargs": {"fused": True}} if bool(getattr(ddpg, "fused_adam", False)) else {}
 
 
+class GreedyActing:
+    """Mixin: with ``acting == "critic"`` the model acts by its ``greedy_actions(obs)`` (the critic's choice: HDDPG's
+    best skill, :class:`gim.morl.hddpg.SkillCriticHDDPG`; an atomic learner's best candidate,
+    :class:`gim.morl.critic_acting.CriticActing`) from the first step, plus the exploration noise, clipped as SB3
+    clips; SB3's ``predict`` serves it without noise (SB3's DDPG adds none there either).  Otherwise the model's own
+    acting.  For a ``[-1, 1]`` action box (the scaled and the env's actions are the same)."""
+
+    acting = "actor"
+
+    def _sample_action(self, learning_starts, action_noise=None, n_envs=1):
+        if self.acting != "critic":
+            return super()._sample_action(learning_starts, action_noise, n_envs)
+        obs = np.array(self._last_obs).reshape((-1, *self.observation_space.shape))
+        actions = self.greedy_actions(th.as_tensor(obs, device=self.device)).cpu().numpy()
+        actions = actions.reshape((-1, *self.action_space.shape))
+        if action_noise is not None:
+            actions = np.minimum(np.maximum(actions + action_noise(), -1), 1)
+        return actions, actions
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=False):
+        if self.acting != "critic":
+            return super().predict(observation, state, episode_start, deterministic)
+        obs = np.asarray(observation, dtype=np.float32)
+        batch = obs.reshape((-1, *self.observation_space.shape))
+        actions = self.greedy_actions(th.as_tensor(batch, device=self.device)).cpu().numpy()
+        return (actions if obs.ndim > len(self.observation_space.shape) else actions[0]), state
+
+
 def deterministic_actor(model):
     """``obs -> action`` with the model's actor and no noise (a policy served without learning); a model that acts
     by its critic (HDDPG with ``acting="critic"``) serves its critic's best skill."""

@@ -24,7 +24,7 @@ import itertools
 
 import numpy as np
 
-from gim.ddpg import PolicyDDPG
+from gim.ddpg import GreedyActing, PolicyDDPG
 
 ACTINGS = ("actor", "critic")
 
@@ -50,7 +50,7 @@ def best_candidates(obs, actor_actions, grid, values):
     return candidates[th.arange(n, device=obs.device), best]
 
 
-class CriticActing:
+class CriticActing(GreedyActing):
     """Mixin for an SB3 DDPG over a ``[-1, 1]`` action box (before the learner's class in the bases): with
     ``acting="critic"`` it acts by its critic's best candidate (the module's docstring), else as the learner."""
 
@@ -95,30 +95,6 @@ class CriticActing:
             on_grid = self.acting_values(flat_obs, grid.repeat(n, 1)).reshape(n, k)
             own = self.acting_values(obs, self.actor(obs))
             return float((on_grid.max(dim=1).values > own).float().mean())
-
-    def _sample_action(self, learning_starts, action_noise=None, n_envs=1):
-        if self.acting != "critic":
-            return super()._sample_action(learning_starts, action_noise, n_envs)
-        import torch as th
-
-        # from the first step (as ActsFromTheStart), the critic's best candidate plus the noise, clipped as SB3 does
-        obs = np.array(self._last_obs).reshape((-1, *self.observation_space.shape))
-        actions = self.greedy_actions(th.as_tensor(obs, device=self.device)).cpu().numpy()
-        actions = actions.reshape((-1, *self.action_space.shape))
-        if action_noise is not None:
-            actions = np.minimum(np.maximum(actions + action_noise(), -1), 1)
-        return actions, actions
-
-    def predict(self, observation, state=None, episode_start=None, deterministic=False):
-        """SB3's ``predict``; acting by the critic, its best candidate (SB3's DDPG adds no noise here either)."""
-        if self.acting != "critic":
-            return super().predict(observation, state, episode_start, deterministic)
-        import torch as th
-
-        obs = np.asarray(observation, dtype=np.float32)
-        batch = obs.reshape((-1, *self.observation_space.shape))
-        actions = self.greedy_actions(th.as_tensor(batch, device=self.device)).cpu().numpy()
-        return (actions if obs.ndim > len(self.observation_space.shape) else actions[0]), state
 
 
 def acting_metrics(model) -> dict[str, float]:

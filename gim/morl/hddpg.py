@@ -22,7 +22,7 @@ from stable_baselines3.common.torch_layers import create_mlp
 from stable_baselines3.td3.policies import TD3Policy
 from torch import nn
 
-from gim.ddpg import ActsFromTheStart, LeanActing, LeanUpdate, pre_tanh_abs_mean  # noqa: F401  (re-exported)
+from gim.ddpg import ActsFromTheStart, GreedyActing, LeanActing, LeanUpdate, pre_tanh_abs_mean  # noqa: F401  (re-exported)
 from gim.envs.wrappers import scalarise
 from gim.skills.library import SkillLibrary
 
@@ -183,7 +183,7 @@ class SkillPolicy(TD3Policy):
         return SkillCritic(**kwargs, n_skills=self.n_skills).to(self.device)
 
 
-class SkillCriticHDDPG(HDDPG):
+class SkillCriticHDDPG(GreedyActing, HDDPG):
     """HDDPG with a critic over the skills (``method.critic=skills``): the project's reading of the paper's TD
     error, ``delta = r + gamma max_eta' Q(s', eta') - Q(s, eta)``, a max over the skills.
 
@@ -222,30 +222,6 @@ class SkillCriticHDDPG(HDDPG):
 
         with th.no_grad():
             return skill_centre(self.critic.q_all(obs).argmax(dim=1, keepdim=True), self.critic.n_skills)
-
-    def _sample_action(self, learning_starts, action_noise=None, n_envs=1):
-        if self.acting != "critic":
-            return super()._sample_action(learning_starts, action_noise, n_envs)
-        import torch as th
-
-        # from the first decision (as ActsFromTheStart), the critic's best skill plus the noise, clipped as SB3 does
-        obs = np.array(self._last_obs).reshape((-1, *self.observation_space.shape))
-        actions = self.greedy_actions(th.as_tensor(obs, device=self.device)).cpu().numpy()
-        actions = actions.reshape((-1, *self.action_space.shape))
-        if action_noise is not None:
-            actions = np.minimum(np.maximum(actions + action_noise(), -1), 1)
-        return actions, actions
-
-    def predict(self, observation, state=None, episode_start=None, deterministic=False):
-        """SB3's ``predict``; acting by the critic, its best skill's centre (SB3's DDPG adds no noise here either)."""
-        if self.acting != "critic":
-            return super().predict(observation, state, episode_start, deterministic)
-        import torch as th
-
-        obs = np.asarray(observation, dtype=np.float32)
-        batch = obs.reshape((-1, *self.observation_space.shape))
-        actions = self.greedy_actions(th.as_tensor(batch, device=self.device)).cpu().numpy()
-        return (actions if obs.ndim > len(self.observation_space.shape) else actions[0]), state
 
     def actor_follows_critic(self, observations: np.ndarray) -> float:
         """The share of ``observations`` at which the actor's output decodes to the critic's best skill (nan for
