@@ -283,6 +283,24 @@ def test_a_killed_morl_run_resumes_to_the_same_results(tmp_path):
     assert a == b
 
 
+def test_a_killed_run_acting_by_its_critic_resumes_to_the_same_results(tmp_path):
+    # the candidates' choice (method.acting=critic) keeps no state of its own beyond the model and the noise, which
+    # the checkpoint holds: a resumed run serves and records what the whole one did, its critic-acting metric too
+    whole = _morl(tmp_path / "whole", "method.acting=critic")
+    assert whole.returncode == 0, whole.stderr
+    _morl(tmp_path / "killed", "method.acting=critic", kill_after_block=4)
+    run = tmp_path / "killed" / "morl" / "ts" / "stationary" / "im_morl" / "seed2"
+    assert not (run / "summary.json").exists()
+    resumed = _morl(tmp_path / "killed", "method.acting=critic")
+    assert resumed.returncode == 0 and "resuming" in resumed.stderr
+    ref = tmp_path / "whole" / "morl" / "ts" / "stationary" / "im_morl" / "seed2"
+    assert (ref / "episodes.csv").read_text() == (run / "episodes.csv").read_text()
+    a, b = json.loads((ref / "summary.json").read_text()), json.loads((run / "summary.json").read_text())
+    assert a.pop("mlflow_run_id") != b.pop("mlflow_run_id")
+    assert a["rules"]["atomic_acting"] == "critic" and "atomic_actor_beaten" in a["method_metrics"]
+    assert a == b
+
+
 def test_a_morl_sweep_of_two_seeds_records_two_children_under_one_parent(tmp_path):
     # a floor plays only the test phase: the launcher's mechanics at a few seconds a job
     args = ("morl", "run", "-m", "seed=0,1", "method=random_actions", "scenario=ts", "hydra/launcher=joblib")
