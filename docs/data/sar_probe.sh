@@ -8,7 +8,9 @@
 #   nohup bash docs/data/sar_probe.sh d4b6944 protocol.test_learning=false > /tmp/sar-probe.log 2>&1 &
 # BUDGET (default: default) picks another budget; its name then leads LABEL.  SCENARIO (default sar) picks another
 # scenario: records in runs/SCENARIO-probe-C-LABEL.  LIBS (default C) takes the libraries of another commit's
-# one-commit run, for code committed after it (e.g. an option that run did not have; phase 1 unchanged).
+# one-commit run, for code committed after it (e.g. an option that run did not have; phase 1 unchanged); methods that
+# read no library (IM-MORL, OLS, TLO, the oracle, random actions) run without it.  Records packed under
+# docs/data/SCENARIO-probe-C-LABEL (reproduce_records.py pack) are unpacked first, so a fresh machine resumes there.
 set -u
 source /work/main/docs/data/frozen_worktree.sh "${1:?commit}" || exit 1
 shift
@@ -16,9 +18,15 @@ shift
 B=${BUDGET:-default} S=${SCENARIO:-sar} K=${LIBS:-$C}
 LABEL=$([ "$B" = default ] || echo -n "$B-")$(echo "$*" | tr -c 'A-Za-z0-9._\n-' '_')
 M=/work/main L=/work/main/runs/reproduce-$K/skills/gime R=/work/main/runs/$S-probe-$C-$LABEL PY=/work/main/.venv/bin/python
-source $M/docs/data/committed_libraries.sh
-committed_libraries $K || exit 2
+D=/work/main/docs/data/$(basename "$R")
+# only GIM-MORL and random skills read a library (`uses_skills`); the others' runs need none here
+if echo ",${METHODS:-gim_morl}," | grep -Eq ',(gim_morl|random_skills),'; then
+  source $M/docs/data/committed_libraries.sh
+  committed_libraries $K || exit 2
+fi
 mkdir -p "$R"
+# on a fresh machine, the records packed so far (finished runs are then skipped; unfinished ones start again)
+[ -d "$D" ] && (cd $M && $PY docs/data/reproduce_records.py unpack "$D" "$R")
 export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 PYTHONPATH=$W MLFLOW_TRACKING_URI=sqlite:///$R/mlflow.db
 echo "$S-probe start $C (libraries $K) $* $(date -u +%FT%TZ)" >> "$R/times.txt"
 $PY -m gim.cli morl run -m budget=$B hydra/launcher=joblib scenario=$S stationary=true method=${METHODS:-gim_morl} \
