@@ -2,7 +2,7 @@
 # A probe of GIM-MORL on SAR stationary at `default`, from the frozen worktree of commit C (first argument) with
 # the GIME libraries of C's one-commit run, under a variant of the rules (the remaining arguments: Hydra overrides,
 # e.g. protocol.test_learning=false): a diagnostic beside the one-commit run, not a result of the comparison (only
-# GIM-MORL runs; the floors' and the other methods' records are the one-commit run's).  Its records go to
+# the methods named run; every other method's records are the one-commit run's).  Its records go to
 # runs/sar-probe-C-LABEL (LABEL: the overrides, joined).  METHODS (default gim_morl) names other methods, e.g. the
 # floors and the oracle under the same variant, so that they play the same episodes.  Resumable.  Run from /work/main:
 #   nohup bash docs/data/sar_probe.sh d4b6944 protocol.test_learning=false > /tmp/sar-probe.log 2>&1 &
@@ -19,8 +19,10 @@ B=${BUDGET:-default} S=${SCENARIO:-sar} K=${LIBS:-$C}
 LABEL=$([ "$B" = default ] || echo -n "$B-")$(echo "$*" | tr -c 'A-Za-z0-9._\n-' '_')
 M=/work/main L=/work/main/runs/reproduce-$K/skills/gime R=/work/main/runs/$S-probe-$C-$LABEL PY=/work/main/.venv/bin/python
 D=/work/main/docs/data/$(basename "$R")
-# only GIM-MORL and random skills read a library (`uses_skills`); the others' runs need none here
-if echo ",${METHODS:-gim_morl}," | grep -Eq ',(gim_morl|random_skills),'; then
+# only the methods whose class reads a library (`uses_skills`: GIM-MORL, random skills) need one here
+reads=$(PYTHONPATH=$W $PY -c "import sys; from gim.morl.methods import method_class
+print(any(method_class(m).uses_skills for m in sys.argv[1].split(',')))" "${METHODS:-gim_morl}") || exit 2
+if [ "$reads" = True ]; then
   source $M/docs/data/committed_libraries.sh
   committed_libraries $K || exit 2
 fi
